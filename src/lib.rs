@@ -1,0 +1,14 @@
+//! shellprint: the mathematics of seashells turned into printable objects.
+//!
+//! The pipeline, one owned type per stage:
+//! `ShellSpec` (TOML) → [`geometry::Surface`] (analytic, exact derivatives)
+//! → `Solid` (outer wall, inner wall, caps, lip) → [`mesh::Mesh`] → writers.
+
+pub mod atomic;
+pub mod error;
+pub mod geometry;
+pub mod mesh;
+pub mod stl;
+pub mod tolerances;
+
+pub use error::{Error, Result};

@@ -1,0 +1,236 @@
+//! Indexed triangle mesh, the common currency of writers and checks.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Indexed triangle mesh in millimetres. Triangles are counter-clockwise seen
+/// from outside (outward normals by the right-hand rule).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<DVec3>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Edge-based topology of a mesh.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Topology {
+    pub vertices_used: usize,
+    pub edges: usize,
+    pub faces: usize,
+    /// Edges used by exactly one triangle.
+    pub boundary_edges: usize,
+    /// Edges used by three or more triangles.
+    pub nonmanifold_edges: usize,
+    /// Two-triangle edges traversed in the same direction by both triangles.
+    pub misoriented_edges: usize,
+    /// Connected components (by shared edges).
+    pub components: usize,
+}
+
+impl Topology {
+    /// Closed, 2-manifold, consistently oriented.
+    pub fn is_closed_oriented(&self) -> bool {
+        self.boundary_edges == 0 && self.nonmanifold_edges == 0 && self.misoriented_edges == 0
+    }
+
+    /// V − E + F over the used vertices.
+    pub fn euler_characteristic(&self) -> i64 {
+        self.vertices_used as i64 - self.edges as i64 + self.faces as i64
+    }
+}
+
+impl Mesh {
+    pub fn triangle(&self, t: usize) -> [DVec3; 3] {
+        let [a, b, c] = self.triangles[t];
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
+    }
+
+    /// Signed enclosed volume (divergence theorem); positive for outward normals.
+    pub fn signed_volume(&self) -> f64 {
+        self.triangles
+            .par_iter()
+            .map(|&[a, b, c]| {
+                let (a, b, c) = (
+                    self.positions[a as usize],
+                    self.positions[b as usize],
+                    self.positions[c as usize],
+                );
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum()
+    }
+
+    pub fn area(&self) -> f64 {
+        self.triangles
+            .par_iter()
+            .map(|&[a, b, c]| {
+                let (a, b, c) = (
+                    self.positions[a as usize],
+                    self.positions[b as usize],
+                    self.positions[c as usize],
+                );
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum()
+    }
+
+    /// Axis-aligned bounds (min, max); `None` for an empty mesh.
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        let first = *self.positions.first()?;
+        Some(
+            self.positions
+                .iter()
+                .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
+        )
+    }
+
+    /// Reverses every triangle (turns the mesh inside out).
+    pub fn flip(&mut self) {
+        for t in &mut self.triangles {
+            t.swap(1, 2);
+        }
+    }
+
+    /// Appends another mesh's vertices and triangles.
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.positions.len() as u32;
+        self.positions.extend_from_slice(&other.positions);
+        self.triangles.extend(
+            other
+                .triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
+    }
+
+    /// Edge topology by vertex index: sorts directed half-edges, so it runs in
+    /// O(n log n) and needs no hash map for meshes of millions of triangles.
+    pub fn topology(&self) -> Topology {
+        // Half-edge key: (min, max, direction bit, face).
+        let mut half: Vec<(u32, u32, bool, u32)> = self
+            .triangles
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(f, t)| {
+                (0..3).map(move |k| {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    (a.min(b), a.max(b), a < b, f as u32)
+                })
+            })
+            .collect();
+        half.par_sort_unstable();
+
+        let mut dsu = Dsu::new(self.triangles.len());
+        let (mut edges, mut boundary, mut nonmanifold, mut misoriented) = (0, 0, 0, 0);
+        let mut i = 0;
+        while i < half.len() {
+            let mut j = i + 1;
+            while j < half.len() && half[j].0 == half[i].0 && half[j].1 == half[i].1 {
+                j += 1;
+            }
+            edges += 1;
+            match j - i {
+                1 => boundary += 1,
+                2 => {
+                    if half[i].2 == half[i + 1].2 {
+                        misoriented += 1;
+                    }
+                }
+                _ => nonmanifold += 1,
+            }
+            for k in i + 1..j {
+                dsu.union(half[i].3 as usize, half[k].3 as usize);
+            }
+            i = j;
+        }
+
+        let mut used = vec![false; self.positions.len()];
+        for t in &self.triangles {
+            for &v in t {
+                used[v as usize] = true;
+            }
+        }
+        let components = (0..self.triangles.len())
+            .filter(|&f| dsu.find(f) == f)
+            .count();
+        Topology {
+            vertices_used: used.iter().filter(|&&u| u).count(),
+            edges,
+            faces: self.triangles.len(),
+            boundary_edges: boundary,
+            nonmanifold_edges: nonmanifold,
+            misoriented_edges: misoriented,
+            components,
+        }
+    }
+}
+
+/// Union–find over face indices (path halving, union by size).
+struct Dsu {
+    parent: Vec<usize>,
+    size: Vec<usize>,
+}
+
+impl Dsu {
+    fn new(n: usize) -> Self {
+        Dsu {
+            parent: (0..n).collect(),
+            size: vec![1; n],
+        }
+    }
+    fn find(&mut self, mut x: usize) -> usize {
+        while self.parent[x] != x {
+            self.parent[x] = self.parent[self.parent[x]];
+            x = self.parent[x];
+        }
+        x
+    }
+    fn union(&mut self, a: usize, b: usize) {
+        let (mut a, mut b) = (self.find(a), self.find(b));
+        if a == b {
+            return;
+        }
+        if self.size[a] < self.size[b] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b] = a;
+        self.size[a] += self.size[b];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tetra() -> Mesh {
+        Mesh {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
+            triangles: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+        }
+    }
+
+    #[test]
+    fn tetrahedron_is_closed_with_volume_one_sixth() {
+        let m = tetra();
+        let t = m.topology();
+        assert!(t.is_closed_oriented(), "{t:?}");
+        assert_eq!(t.euler_characteristic(), 2);
+        assert_eq!(t.components, 1);
+        assert!((m.signed_volume() - 1.0 / 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn flipped_face_and_hole_are_found() {
+        let mut m = tetra();
+        m.triangles[1].swap(1, 2);
+        let t = m.topology();
+        assert_eq!(t.misoriented_edges, 3);
+        m.triangles.pop();
+        let t = m.topology();
+        assert_eq!(t.boundary_edges, 3);
+    }
+}
