@@ -8,7 +8,11 @@ pub mod atomic;
 pub mod error;
 pub mod geometry;
 pub mod mesh;
+pub mod presets;
+pub mod solid;
+pub mod spec;
 pub mod stl;
+pub mod tessellate;
 pub mod tolerances;
 
 pub use error::{Error, Result};

@@ -4,6 +4,12 @@
 //! Parameters: `s` runs around the aperture (the generating curve), `theta`
 //! is the coiling angle (growth). Both in radians.
 
+pub mod aperture;
+pub mod cortie;
+pub mod curve;
+pub mod raup;
+pub mod torus;
+
 use glam::DVec3;
 
 /// A point of a surface with its exact partial derivatives.
@@ -50,6 +56,11 @@ pub trait Surface: Send + Sync {
 
     /// True when the generating curve is closed (s is periodic over its range).
     fn s_closed(&self) -> bool;
+
+    /// Growth in θ from one whorl to the next (2π for coiled shells).
+    fn whorl_period(&self) -> f64 {
+        std::f64::consts::TAU
+    }
 }
 
 /// A surface scaled uniformly (model units → millimetres).
@@ -71,6 +82,9 @@ impl<S: Surface> Surface for Scaled<S> {
     fn s_closed(&self) -> bool {
         self.inner.s_closed()
     }
+    fn whorl_period(&self) -> f64 {
+        self.inner.whorl_period()
+    }
 }
 
 impl Surface for Box<dyn Surface> {
@@ -85,6 +99,9 @@ impl Surface for Box<dyn Surface> {
     }
     fn s_closed(&self) -> bool {
         (**self).s_closed()
+    }
+    fn whorl_period(&self) -> f64 {
+        (**self).whorl_period()
     }
 }
 

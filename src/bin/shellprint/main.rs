@@ -5,6 +5,9 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod generate;
+mod presets;
+
 #[derive(Parser)]
 #[command(name = "shellprint", version, about = "Seashell mathematics to printed objects")]
 struct Cli {
@@ -13,7 +16,12 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Generate a watertight solid shell from a preset or a TOML spec.
+    Generate(generate::GenerateArgs),
+    /// List the shell presets (and other named profiles).
+    Presets,
+}
 
 /// Exit codes, as documented in the README.
 pub mod exit {
@@ -33,7 +41,10 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result: anyhow::Result<ExitCode> = match cli.command {};
+    let result: anyhow::Result<ExitCode> = match &cli.command {
+        Command::Generate(args) => generate::run(args),
+        Command::Presets => presets::run(),
+    };
     match result {
         Ok(code) => code,
         Err(e) => {

@@ -1,0 +1,522 @@
+//! The shell spec: what a user writes in TOML (or a preset holds), checked
+//! field by field, and turned into analytic surfaces in millimetres.
+
+use crate::error::{Error, Result};
+use crate::geometry::aperture::SplineAperture;
+use crate::geometry::cortie::{Cortie, CortieAngles};
+use crate::geometry::curve::{Circle, Ellipse, GeneratingCurve, Nodules, Transformed};
+use crate::geometry::raup::Raup;
+use crate::geometry::torus::ModifiedTorus;
+use crate::geometry::{Scaled, Surface};
+use crate::tolerances::DEFAULT_CHORD_TOL_MM;
+use glam::DVec3;
+use serde::Deserialize;
+use std::f64::consts::TAU;
+use std::path::Path;
+
+/// Largest shell we agree to build, in mm (no printer is bigger).
+pub const MAX_SIZE_MM: f64 = 2000.0;
+/// Default cap on the triangle count; `mesh.max_triangles` raises it.
+pub const DEFAULT_MAX_TRIANGLES: u64 = 20_000_000;
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ShellSpec {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    /// Longest side of the finished shell's bounding box, in mm.
+    #[serde(default = "default_size_mm")]
+    pub size_mm: f64,
+    #[serde(default)]
+    pub handedness: Handedness,
+    pub model: ModelSpec,
+    /// A user-given aperture curve replacing the model's own.
+    pub aperture: Option<ApertureSpec>,
+    #[serde(default)]
+    pub wall: WallSpec,
+    #[serde(default)]
+    pub mesh: MeshSpec,
+}
+
+fn default_size_mm() -> f64 {
+    80.0
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Handedness {
+    #[default]
+    Dextral,
+    Sinistral,
+}
+
+impl Handedness {
+    /// Cortie's D: +1 dextral, −1 sinistral.
+    pub fn sign(self) -> f64 {
+        match self {
+            Handedness::Dextral => 1.0,
+            Handedness::Sinistral => -1.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum ModelSpec {
+    Cortie(CortieSpec),
+    Raup(RaupSpec),
+    Torus(TorusSpec),
+}
+
+/// Cortie/Picado parameters, angles in degrees as in Cortie's Table 1.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CortieSpec {
+    pub alpha_deg: f64,
+    pub beta_deg: f64,
+    pub phi_deg: f64,
+    #[serde(default)]
+    pub mu_deg: f64,
+    #[serde(default)]
+    pub omega_deg: f64,
+    /// Range of s around the aperture, degrees.
+    pub s_deg: [f64; 2],
+    /// Range of θ, in turns (θ / 2π).
+    pub theta_turns: [f64; 2],
+    /// Cortie's A: distance of the generating curve from the axis.
+    #[serde(rename = "A")]
+    pub distance: f64,
+    /// Semi-axes of the generating ellipse.
+    pub a: f64,
+    pub b: f64,
+    pub nodules: Option<NoduleSpec>,
+}
+
+/// Cortie's nodules L, P, W1, W2, N.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NoduleSpec {
+    /// L, in model units (like a, b).
+    pub height: f64,
+    /// P, degrees along the aperture.
+    pub position_deg: f64,
+    /// W1, degrees along the aperture.
+    pub width_s_deg: f64,
+    /// W2, degrees along growth.
+    pub width_theta_deg: f64,
+    /// N, nodules per turn.
+    pub per_turn: f64,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RaupSpec {
+    pub r0: f64,
+    pub z0: f64,
+    /// Whorl expansion per turn (k > 1).
+    pub k: f64,
+    pub theta_turns: [f64; 2],
+    /// Aperture radius as a multiple of the tangent-whorl radius
+    /// (1: whorls touch; below 1: a gap; above 1: they overlap).
+    #[serde(default = "one")]
+    pub aperture_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TorusSpec {
+    pub a: f64,
+    pub c: f64,
+    /// Coils per unit of u/2π.
+    pub n: f64,
+    pub h: f64,
+    #[serde(default = "one")]
+    pub power: f64,
+    #[serde(default)]
+    pub ridge_amplitude: f64,
+    #[serde(default)]
+    pub ridge_frequency: f64,
+    /// Range of u, in units of 2π.
+    pub theta_turns: [f64; 2],
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ApertureSpec {
+    /// 2-D points (x away from the axis, y along it).
+    pub points: Option<Vec<[f64; 2]>>,
+    /// An SVG path `d` string (first subpath; `Z` closes it).
+    pub svg: Option<String>,
+    /// For `points`: whether the curve is closed (default true).
+    pub closed: Option<bool>,
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// Wall thickness along the inward normal, in mm.
+    #[serde(default = "default_thickness_mm")]
+    pub thickness_mm: f64,
+    /// Lay the inner wall only over the last N turns (the rest is solid);
+    /// absent: as far towards the apex as the wall fits.
+    pub inner_turns: Option<f64>,
+}
+
+fn default_thickness_mm() -> f64 {
+    1.6
+}
+
+impl Default for WallSpec {
+    fn default() -> Self {
+        WallSpec {
+            thickness_mm: default_thickness_mm(),
+            inner_turns: None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// Largest distance between a chord and the surface, in mm.
+    #[serde(default = "default_chord_tol")]
+    pub chord_tol_mm: f64,
+    #[serde(default = "default_max_triangles")]
+    pub max_triangles: u64,
+}
+
+fn default_chord_tol() -> f64 {
+    DEFAULT_CHORD_TOL_MM
+}
+fn default_max_triangles() -> u64 {
+    DEFAULT_MAX_TRIANGLES
+}
+
+impl Default for MeshSpec {
+    fn default() -> Self {
+        MeshSpec {
+            chord_tol_mm: default_chord_tol(),
+            max_triangles: default_max_triangles(),
+        }
+    }
+}
+
+/// The analytic surfaces of a spec, in millimetres.
+pub struct ShellSurfaces {
+    /// The outer wall, with relief (nodules).
+    pub outer: Box<dyn Surface>,
+    /// The same shell without relief: the inner wall is offset from it.
+    pub base: Box<dyn Surface>,
+    /// Model units → mm.
+    pub scale: f64,
+}
+
+impl ShellSpec {
+    /// Parses TOML; `file` names the source in error messages.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self> {
+        let spec: ShellSpec = toml::from_str(text).map_err(|e| Error::Parse {
+            file: file.to_string(),
+            message: e.to_string().trim_end().replace('\n', " "),
+        })?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Checks every field against its accepted range.
+    pub fn validate(&self) -> Result<()> {
+        in_range("size_mm", self.size_mm, 1.0, MAX_SIZE_MM)?;
+        in_range(
+            "wall.thickness_mm",
+            self.wall.thickness_mm,
+            0.01,
+            self.size_mm / 4.0,
+        )?;
+        if let Some(n) = self.wall.inner_turns {
+            in_range("wall.inner_turns", n, 0.05, 1000.0)?;
+        }
+        in_range("mesh.chord_tol_mm", self.mesh.chord_tol_mm, 1e-5, 1.0)?;
+        if self.mesh.max_triangles < 1000 {
+            return Err(Error::spec("mesh.max_triangles", "must be at least 1000"));
+        }
+        match &self.model {
+            ModelSpec::Cortie(c) => c.validate(self.aperture.is_some())?,
+            ModelSpec::Raup(r) => r.validate()?,
+            ModelSpec::Torus(t) => {
+                t.validate()?;
+                if self.aperture.is_some() {
+                    return Err(Error::spec(
+                        "aperture",
+                        "the torus model has a circular tube; use the cortie or raup model for a custom aperture",
+                    ));
+                }
+            }
+        }
+        if let Some(ap) = &self.aperture {
+            ap.curve()?;
+        }
+        Ok(())
+    }
+
+    /// The analytic surfaces, scaled so the longest side is `size_mm`.
+    pub fn surfaces(&self) -> Result<ShellSurfaces> {
+        let outer = self.model_surface(true)?;
+        let base = self.model_surface(false)?;
+        let extent = model_extent(outer.as_ref());
+        if !(extent.is_finite() && extent > 0.0) {
+            return Err(Error::spec(
+                "model",
+                "the surface has no extent (every point coincides or is not finite)",
+            ));
+        }
+        let scale = self.size_mm / extent;
+        Ok(ShellSurfaces {
+            outer: Box::new(Scaled {
+                inner: outer,
+                factor: scale,
+            }),
+            base: Box::new(Scaled {
+                inner: base,
+                factor: scale,
+            }),
+            scale,
+        })
+    }
+
+    fn model_surface(&self, with_relief: bool) -> Result<Box<dyn Surface>> {
+        let hand = self.handedness.sign();
+        let custom = self.aperture.as_ref().map(|a| a.curve()).transpose()?;
+        Ok(match &self.model {
+            ModelSpec::Cortie(c) => {
+                let curve: Box<dyn GeneratingCurve> = match custom {
+                    Some(spline) => Box::new(Transformed {
+                        curve: spline,
+                        sx: c.a,
+                        sy: c.b,
+                        angle: c.phi_deg.to_radians(),
+                    }),
+                    None => Box::new(Ellipse {
+                        a: c.a,
+                        b: c.b,
+                        phi: c.phi_deg.to_radians(),
+                        s_range: (c.s_deg[0].to_radians(), c.s_deg[1].to_radians()),
+                        nodules: c.nodules.as_ref().filter(|_| with_relief).map(|n| Nodules {
+                            height: n.height,
+                            position: n.position_deg.to_radians(),
+                            width_s: n.width_s_deg.to_radians(),
+                            width_theta: n.width_theta_deg.to_radians(),
+                            count: n.per_turn,
+                        }),
+                    }),
+                };
+                Box::new(Cortie {
+                    angles: CortieAngles {
+                        alpha: c.alpha_deg.to_radians(),
+                        beta: c.beta_deg.to_radians(),
+                        mu: c.mu_deg.to_radians(),
+                        omega: c.omega_deg.to_radians(),
+                    },
+                    distance: c.distance,
+                    handedness: hand,
+                    theta_range: turns(c.theta_turns),
+                    curve,
+                })
+            }
+            ModelSpec::Raup(r) => {
+                let curve: Box<dyn GeneratingCurve> = match custom {
+                    Some(spline) => Box::new(spline),
+                    None => Box::new(Circle),
+                };
+                Box::new(Raup {
+                    r0: r.r0,
+                    z0: r.z0,
+                    k: r.k,
+                    aperture_radius0: Raup::<Circle>::tangent_radius(r.r0, r.z0, r.k)
+                        * r.aperture_scale,
+                    handedness: hand,
+                    theta_range: turns(r.theta_turns),
+                    curve,
+                })
+            }
+            ModelSpec::Torus(t) => Box::new(ModifiedTorus {
+                a: t.a,
+                c: t.c,
+                n: t.n,
+                h: t.h,
+                power: t.power,
+                ridge_amplitude: if with_relief { t.ridge_amplitude } else { 0.0 },
+                ridge_frequency: t.ridge_frequency,
+                handedness: hand,
+                theta_range: turns(t.theta_turns),
+            }),
+        })
+    }
+}
+
+fn turns(t: [f64; 2]) -> (f64, f64) {
+    (t[0] * TAU, t[1] * TAU)
+}
+
+/// Longest side of the bounding box of a grid of surface points.
+fn model_extent(surface: &dyn Surface) -> f64 {
+    let (s0, s1) = surface.s_range();
+    let (t0, t1) = surface.theta_range();
+    let (ns, nt) = (96, 2048);
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for i in 0..=nt {
+        let t = t0 + (t1 - t0) * i as f64 / nt as f64;
+        for j in 0..=ns {
+            let p = surface.point(s0 + (s1 - s0) * j as f64 / ns as f64, t);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    (hi - lo).max_element()
+}
+
+impl CortieSpec {
+    fn validate(&self, custom_aperture: bool) -> Result<()> {
+        in_range("model.alpha_deg", self.alpha_deg, 0.5, 90.0)?;
+        in_range("model.beta_deg", self.beta_deg, -180.0, 180.0)?;
+        in_range("model.phi_deg", self.phi_deg, -360.0, 360.0)?;
+        in_range("model.mu_deg", self.mu_deg, -90.0, 90.0)?;
+        in_range("model.omega_deg", self.omega_deg, -360.0, 360.0)?;
+        in_range("model.A", self.distance, 0.0, 1e6)?;
+        in_range("model.a", self.a, 1e-6, 1e6)?;
+        in_range("model.b", self.b, 1e-6, 1e6)?;
+        if !custom_aperture {
+            ordered_range("model.s_deg", self.s_deg, -720.0, 720.0, 360.0)?;
+        }
+        ordered_range("model.theta_turns", self.theta_turns, -50.0, 50.0, 100.0)?;
+        // Growth e^(θ cot α) must stay representable.
+        let cot = 1.0 / self.alpha_deg.to_radians().tan();
+        let growth = (self.theta_turns[1] - self.theta_turns[0]) * TAU * cot;
+        if growth > 200.0 {
+            return Err(Error::spec(
+                "model.theta_turns",
+                format!(
+                    "the shell grows by e^{growth:.0} over this range at alpha_deg = {}; shorten the range or raise alpha_deg",
+                    self.alpha_deg
+                ),
+            ));
+        }
+        if let Some(n) = &self.nodules {
+            in_range("model.nodules.height", n.height, -1e6, 1e6)?;
+            in_range("model.nodules.position_deg", n.position_deg, -720.0, 720.0)?;
+            in_range("model.nodules.width_s_deg", n.width_s_deg, 0.1, 3600.0)?;
+            in_range("model.nodules.width_theta_deg", n.width_theta_deg, 0.1, 3600.0)?;
+            in_range("model.nodules.per_turn", n.per_turn, 0.1, 1000.0)?;
+            if n.height < 0.0 && -n.height >= self.a.min(self.b) {
+                return Err(Error::spec(
+                    "model.nodules.height",
+                    "a negative height must stay smaller than the ellipse's semi-axes a and b",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl RaupSpec {
+    fn validate(&self) -> Result<()> {
+        in_range("model.r0", self.r0, -1e6, 1e6)?;
+        in_range("model.z0", self.z0, -1e6, 1e6)?;
+        if self.r0.hypot(self.z0) <= 0.0 {
+            return Err(Error::spec("model.r0", "r0 and z0 cannot both be 0"));
+        }
+        in_range("model.k", self.k, 1.0001, 1e6)?;
+        in_range("model.aperture_scale", self.aperture_scale, 0.01, 10.0)?;
+        ordered_range("model.theta_turns", self.theta_turns, -50.0, 50.0, 100.0)?;
+        let growth = (self.theta_turns[1] - self.theta_turns[0]) * self.k.ln();
+        if growth > 200.0 {
+            return Err(Error::spec(
+                "model.theta_turns",
+                format!("the shell grows by e^{growth:.0} over this range; shorten it or lower k"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl TorusSpec {
+    fn validate(&self) -> Result<()> {
+        in_range("model.a", self.a, 1e-6, 1e6)?;
+        in_range("model.c", self.c, 0.0, 1e6)?;
+        in_range("model.n", self.n, 0.01, 1000.0)?;
+        in_range("model.h", self.h, -1e6, 1e6)?;
+        in_range("model.power", self.power, 0.1, 10.0)?;
+        in_range("model.ridge_amplitude", self.ridge_amplitude, 0.0, self.a * 0.9)?;
+        in_range("model.ridge_frequency", self.ridge_frequency, 0.0, 1000.0)?;
+        ordered_range("model.theta_turns", self.theta_turns, 0.0, 100.0, 100.0)?;
+        Ok(())
+    }
+}
+
+impl ApertureSpec {
+    /// The smoothed curve.
+    pub fn curve(&self) -> Result<SplineAperture> {
+        match (&self.points, &self.svg) {
+            (Some(points), None) => {
+                SplineAperture::from_points(points, self.closed.unwrap_or(true), "aperture.points")
+            }
+            (None, Some(d)) => {
+                if self.closed.is_some() {
+                    return Err(Error::spec(
+                        "aperture.closed",
+                        "not used with `svg`: the path's `Z` closes it",
+                    ));
+                }
+                SplineAperture::from_svg_path(d, "aperture.svg")
+            }
+            _ => Err(Error::spec(
+                "aperture",
+                "give exactly one of `points` or `svg`",
+            )),
+        }
+    }
+}
+
+/// `lo ≤ v ≤ hi` and finite, or an error naming the field and the range.
+fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::spec(field, format!("must be a finite number, got {v}")));
+    }
+    if v < lo || v > hi {
+        return Err(Error::spec(
+            field,
+            format!("{v} is out of range; accepted: {lo} to {hi}"),
+        ));
+    }
+    Ok(())
+}
+
+/// A `[start, end]` pair within [lo, hi], start < end, width ≤ max_width.
+fn ordered_range(field: &str, r: [f64; 2], lo: f64, hi: f64, max_width: f64) -> Result<()> {
+    in_range(&format!("{field}[0]"), r[0], lo, hi)?;
+    in_range(&format!("{field}[1]"), r[1], lo, hi)?;
+    if r[1] <= r[0] {
+        return Err(Error::spec(
+            field,
+            format!(
+                "[{}, {}] has no width; the end must be greater than the start",
+                r[0], r[1]
+            ),
+        ));
+    }
+    if r[1] - r[0] > max_width {
+        return Err(Error::spec(
+            field,
+            format!("is wider than {max_width}"),
+        ));
+    }
+    Ok(())
+}

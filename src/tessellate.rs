@@ -1,0 +1,237 @@
+//! Parameter grids for tessellation: samples along the aperture chosen from
+//! a chord tolerance, and steps along growth chosen so triangles stay near
+//! equilateral from apex to lip.
+
+use crate::error::{Error, Result};
+use crate::geometry::Surface;
+use crate::spec::{MeshSpec, ShellSpec};
+use rayon::prelude::*;
+
+/// Shortest edge the θ-step planning assumes, in mm; keeps a zero-radius
+/// apex from asking for infinitely many rows.
+const MIN_EDGE_MM: f64 = 0.005;
+/// Fine samples used to measure curvature along the aperture.
+const CURVATURE_SAMPLES: usize = 4096;
+/// θ samples used to plan the rows.
+const ROW_PLAN_SAMPLES: usize = 1024;
+
+/// How finely to tessellate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TessellationOptions {
+    /// Largest distance between a chord and the analytic curve, in mm.
+    pub chord_tol_mm: f64,
+    /// Refuse to build more triangles than this.
+    pub max_triangles: u64,
+}
+
+impl TessellationOptions {
+    pub const DEFAULT: TessellationOptions = TessellationOptions {
+        chord_tol_mm: crate::tolerances::DEFAULT_CHORD_TOL_MM,
+        max_triangles: crate::spec::DEFAULT_MAX_TRIANGLES,
+    };
+
+    pub fn from_spec(spec: &ShellSpec) -> Self {
+        let MeshSpec {
+            chord_tol_mm,
+            max_triangles,
+        } = spec.mesh;
+        TessellationOptions {
+            chord_tol_mm,
+            max_triangles,
+        }
+    }
+
+    pub fn with_tolerance(self, chord_tol_mm: f64) -> Self {
+        TessellationOptions {
+            chord_tol_mm,
+            ..self
+        }
+    }
+}
+
+impl Default for TessellationOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The sampling of a surface's parameter domain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    /// Samples of s along the aperture. For an open curve both ends are
+    /// included; for a closed one the last sample precedes the wrap.
+    pub s: Vec<f64>,
+    /// Points inserted on the straight chord that closes an open aperture
+    /// (0 for closed apertures).
+    pub chord_points: usize,
+    /// Rows along growth, from θ start to θ end inclusive.
+    pub theta: Vec<f64>,
+}
+
+impl Grid {
+    /// Points around one closed loop (aperture samples + chord points).
+    pub fn loop_len(&self) -> usize {
+        self.s.len() + self.chord_points
+    }
+}
+
+/// Plans the grid of `surface` for the given tolerance.
+pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Grid> {
+    let tol = opts.chord_tol_mm;
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(Error::spec("mesh.chord_tol_mm", "must be a positive number"));
+    }
+    let (t0, t1) = surface.theta_range();
+    let closed = surface.s_closed();
+    let rows_for_s = [t1, t0 + 0.5 * (t1 - t0), t0];
+    let s = aperture_samples(surface, &rows_for_s, tol, closed);
+
+    let chord_points = if closed {
+        0
+    } else {
+        let (a, b) = (surface.point(s[0], t1), surface.point(s[s.len() - 1], t1));
+        let spacing = mean_spacing(surface, &s, t1);
+        let segments = (a.distance(b) / spacing.max(1e-12)).ceil().max(2.0);
+        segments as usize - 1
+    };
+    let loop_len = s.len() + chord_points;
+    let theta = row_samples(surface, &s, loop_len, t0, t1)?;
+
+    // Outer and inner walls, plus caps: at most ~4 triangles per grid point.
+    let estimate = 4 * loop_len as u64 * theta.len() as u64;
+    if estimate > opts.max_triangles {
+        return Err(Error::spec(
+            "mesh.chord_tol_mm",
+            format!(
+                "{tol} mm would need about {estimate} triangles, more than mesh.max_triangles = {}; raise the tolerance (--tolerance) or max_triangles",
+                opts.max_triangles
+            ),
+        ));
+    }
+    Ok(Grid {
+        s,
+        chord_points,
+        theta,
+    })
+}
+
+/// s samples that keep every chord within `tol` of the curve on the given
+/// rows: the sagitta of a chord L on curvature κ is κL²/8, so samples are
+/// spread with density √(κ/8tol) per unit length.
+fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool) -> Vec<f64> {
+    let (s0, s1) = surface.s_range();
+    let n = CURVATURE_SAMPLES;
+    let h = (s1 - s0) / n as f64;
+    let density: Vec<f64> = (0..=n)
+        .into_par_iter()
+        .map(|k| {
+            let s = s0 + h * k as f64;
+            rows.iter()
+                .map(|&t| {
+                    let d = surface.eval(s, t).ds;
+                    let speed = d.length();
+                    let (sa, sb) = ((s - 0.5 * h).max(s0), (s + 0.5 * h).min(s1));
+                    let ta = surface.eval(sa, t).ds.normalize_or_zero();
+                    let tb = surface.eval(sb, t).ds.normalize_or_zero();
+                    let kappa = (tb - ta).length() / ((sb - sa) * speed).max(1e-300);
+                    speed * (kappa / (8.0 * tol)).sqrt()
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    // Flat stretches still get points: at least as many as a circle of the
+    // same perimeter would need.
+    let perimeter: f64 = rows
+        .iter()
+        .map(|&t| crate::geometry::aperture_perimeter(surface, t, 512))
+        .fold(0.0, f64::max);
+    let floor = if perimeter > 0.0 {
+        let kappa = std::f64::consts::TAU / perimeter;
+        (kappa / (8.0 * tol)).sqrt() * perimeter / (s1 - s0)
+    } else {
+        0.0
+    };
+    let mut cum = vec![0.0; n + 1];
+    for k in 1..=n {
+        let (a, b) = (density[k - 1].max(floor), density[k].max(floor));
+        cum[k] = cum[k - 1] + 0.5 * (a + b) * h;
+    }
+    let total = cum[n];
+    let min_segments = if closed { 12 } else { 6 };
+    let segments = (total.ceil() as usize).max(min_segments);
+    let count = if closed { segments } else { segments + 1 };
+    invert_cumulative(&cum, s0, h, segments, count)
+}
+
+/// `count` parameters spaced evenly in the cumulative measure `cum`
+/// (sampled every `h` from `x0`), `segments` intervals in all.
+fn invert_cumulative(cum: &[f64], x0: f64, h: f64, segments: usize, count: usize) -> Vec<f64> {
+    let total = cum[cum.len() - 1];
+    let mut out = Vec::with_capacity(count);
+    let mut k = 0;
+    for i in 0..count {
+        let target = total * i as f64 / segments as f64;
+        while k + 2 < cum.len() && cum[k + 1] < target {
+            k += 1;
+        }
+        let span = cum[k + 1] - cum[k];
+        let f = if span > 0.0 {
+            ((target - cum[k]) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        out.push(x0 + h * (k as f64 + f));
+    }
+    out
+}
+
+fn mean_spacing(surface: &dyn Surface, s: &[f64], theta: f64) -> f64 {
+    let pts: Vec<_> = s.iter().map(|&si| surface.point(si, theta)).collect();
+    let len: f64 = pts.windows(2).map(|w| w[0].distance(w[1])).sum();
+    len / (s.len() - 1).max(1) as f64
+}
+
+/// Rows along θ: the step at each θ is the mean edge along the aperture
+/// divided by the mean speed |∂p/∂θ|, so quads are near square everywhere.
+fn row_samples(
+    surface: &dyn Surface,
+    s: &[f64],
+    loop_len: usize,
+    t0: f64,
+    t1: f64,
+) -> Result<Vec<f64>> {
+    let n = ROW_PLAN_SAMPLES;
+    let h = (t1 - t0) / n as f64;
+    let stride = (s.len() / 128).max(1);
+    let cols: Vec<f64> = s.iter().copied().step_by(stride).collect();
+    let rows_per_radian: Vec<f64> = (0..=n)
+        .into_par_iter()
+        .map(|k| {
+            let t = t0 + h * k as f64;
+            let pts: Vec<_> = cols.iter().map(|&si| surface.eval(si, t)).collect();
+            let mut perimeter: f64 = pts.windows(2).map(|w| w[0].p.distance(w[1].p)).sum();
+            if let (Some(a), Some(b)) = (pts.first(), pts.last()) {
+                // The wrap (closed) or the chord (open): either way the loop closes.
+                perimeter += a.p.distance(b.p);
+            }
+            let speed = pts.iter().map(|q| q.dtheta.length()).sum::<f64>() / pts.len() as f64;
+            let edge = (perimeter / loop_len as f64).max(MIN_EDGE_MM);
+            speed / edge
+        })
+        .collect();
+    if rows_per_radian.iter().any(|r| !r.is_finite()) {
+        return Err(Error::Geometry(
+            "the surface is not finite over its θ range".into(),
+        ));
+    }
+    let mut cum = vec![0.0; n + 1];
+    for k in 1..=n {
+        cum[k] = cum[k - 1] + 0.5 * (rows_per_radian[k - 1] + rows_per_radian[k]) * h;
+    }
+    let segments = (cum[n].ceil() as usize).max(2);
+    let mut theta = invert_cumulative(&cum, t0, h, segments, segments + 1);
+    // Exact ends, whatever rounding did.
+    theta[0] = t0;
+    theta[segments] = t1;
+    Ok(theta)
+}
