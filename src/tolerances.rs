@@ -3,7 +3,7 @@
 /// Default chord tolerance of the tessellation, in mm: the largest distance
 /// between a chord and the analytic curve it replaces. Small enough that the
 /// aperture of a 60 mm shell gets well over 500 points (pattern resolution).
-pub const DEFAULT_CHORD_TOL_MM: f64 = 0.0005;
+pub const DEFAULT_CHORD_TOL_MM: f64 = 0.0004;
 
 /// Step for central finite differences in parameter space (radians).
 pub const FD_STEP: f64 = 1e-6;

@@ -124,7 +124,15 @@ impl LoopFrame {
                 let p = self.points[c.j];
                 points[c.j] = p - t * c.miter();
                 normals[c.j] = -c.miter().normalize_or_zero();
-                let beyond = |q: DVec3, n: DVec3| (q - (p - t * n)).dot(n) > 0.0;
+                let miter_point = points[c.j];
+                // A point collapses when its offset crossed the other side's
+                // offset line, or fell behind the miter point (a fold where
+                // the aperture is sharper than the wall near its end).
+                let folded = |j: usize, side: DVec3| {
+                    let q = points[j];
+                    (q - (p - t * side)).dot(side) > 0.0
+                        || (q - miter_point).dot(self.points[j] - p) <= 0.0
+                };
                 // Arc side, walking away from the corner up to mid-arc.
                 let arc: Vec<usize> = if ci == 0 {
                     (1..ns / 2).collect()
@@ -132,7 +140,7 @@ impl LoopFrame {
                     (ns / 2..ns - 1).rev().collect()
                 };
                 for j in arc {
-                    if !beyond(points[j], c.n_chord) {
+                    if !folded(j, c.n_chord) {
                         break;
                     }
                     collapsed.push((j as u32, c.j as u32));
@@ -144,7 +152,7 @@ impl LoopFrame {
                     (0..nc.div_ceil(2)).map(|k| ns + k).collect()
                 };
                 for j in chord {
-                    if !beyond(points[j], c.n_arc) {
+                    if !folded(j, c.n_arc) {
                         break;
                     }
                     collapsed.push((j as u32, c.j as u32));
@@ -182,43 +190,50 @@ pub fn is_point(row: &[DVec3]) -> bool {
     row.iter().all(|p| p.distance(first) <= 1e-12 * scale)
 }
 
-/// Whether the offset by `t` stays free of folds on this row: the smallest
-/// convex radius of curvature, along the aperture and along growth, must
-/// exceed t by the margin.
-pub fn offset_fits(
-    surface: &dyn Surface,
-    grid: &Grid,
-    _row: usize,
-    theta: f64,
-    sigma: f64,
-    t: f64,
-) -> bool {
+/// Whether the offset by `t` stays free of folds on this row: no edge of
+/// the inner loop may shrink below `1 − 1/margin` of its outer edge or turn
+/// back (t·κ < 1 along the aperture), and likewise across growth.
+pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t: f64) -> bool {
     let f = eval_loop(surface, grid, theta, sigma);
     let ns = f.arc_len;
-    let closed = f.corners.is_none();
-    let limit = 1.0 / (t * OFFSET_CURVATURE_MARGIN);
-    let bend = |pa: DVec3, pb: DVec3, na: DVec3, nb: DVec3| {
-        let d = pb - pa;
-        (nb - na).dot(d) / d.length_squared().max(1e-300)
-    };
     if f.normals[..ns].iter().any(|n| *n == DVec3::ZERO) {
         return false;
     }
-    let range = if closed { 0..ns } else { 1..ns - 1 };
-    for j in range {
-        let (a, b) = ((j + ns - 1) % ns, (j + 1) % ns);
-        if bend(f.points[a], f.points[b], f.normals[a], f.normals[b]) > limit {
+    let inner = f.offset_inward(t);
+    let m = f.points.len();
+    if inner.collapsed.len() * 2 >= m {
+        return false;
+    }
+    let min_ratio = 1.0 - 1.0 / OFFSET_CURVATURE_MARGIN;
+    let mut skip = vec![false; m];
+    for &(j, c) in &inner.collapsed {
+        skip[j as usize] = true;
+        skip[c as usize] = true;
+    }
+    let keeps_direction = |pa: DVec3, pb: DVec3, qa: DVec3, qb: DVec3| {
+        let d = pb - pa;
+        (qb - qa).dot(d) >= min_ratio * d.length_squared()
+    };
+    for j in 0..m {
+        let k = (j + 1) % m;
+        if skip[j] || skip[k] || f.corners.is_some_and(|cs| cs.iter().any(|c| c.j == j || c.j == k)) {
+            continue;
+        }
+        if !keeps_direction(f.points[j], f.points[k], inner.points[j], inner.points[k]) {
             return false;
         }
     }
+    // Across growth, away from the chord corners.
     let h = THETA_CURVATURE_STEP;
+    let margin = if f.corners.is_some() { ns / 8 } else { 0 };
     let stride = (ns / 64).max(1);
-    for &s in grid.s.iter().step_by(stride) {
+    for &s in grid.s[margin..ns - margin].iter().step_by(stride) {
         let (lo, hi) = (surface.eval(s, theta - h), surface.eval(s, theta + h));
-        let (nl, nh) = (sigma * lo.normal(), sigma * hi.normal());
-        if bend(lo.p, hi.p, nl, nh) > limit {
+        let (ql, qh) = (lo.p - t * sigma * lo.normal(), hi.p - t * sigma * hi.normal());
+        if !keeps_direction(lo.p, hi.p, ql, qh) {
             return false;
         }
     }
     true
 }
+

@@ -99,8 +99,7 @@ pub fn build_from_surfaces(
     let fits: Vec<bool> = grid
         .theta
         .par_iter()
-        .enumerate()
-        .map(|(i, &theta)| loops::offset_fits(base, &grid, i, theta, sigma, thickness_mm))
+        .map(|&theta| loops::offset_fits(base, &grid, theta, sigma, thickness_mm))
         .collect();
     let mut start = (0..=nt).rev().take_while(|&i| fits[i]).last().unwrap_or(nt + 1);
     if let Some(turns) = inner_turns {

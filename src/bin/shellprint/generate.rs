@@ -117,6 +117,10 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
         solid.mesh.signed_volume() / 1000.0,
         out.display()
     );
+    println!(
+        "  {} rows along growth × {} points around the aperture",
+        solid.rows, solid.loop_len
+    );
     match &solid.cavity {
         Some(c) => println!(
             "  wall {:.2} mm; cavity over the last {:.2} turns (solid towards the apex)",
