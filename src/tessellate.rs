@@ -12,8 +12,8 @@ use rayon::prelude::*;
 const MIN_EDGE_MM: f64 = 0.005;
 /// Fine samples used to measure curvature along the aperture.
 const CURVATURE_SAMPLES: usize = 4096;
-/// θ samples used to plan the rows.
-const ROW_PLAN_SAMPLES: usize = 1024;
+/// θ samples used to plan the rows (enough to see ribs a few degrees apart).
+const ROW_PLAN_SAMPLES: usize = 8192;
 
 /// How finely to tessellate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,7 +79,10 @@ impl Grid {
 pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Grid> {
     let tol = opts.chord_tol_mm;
     if !(tol.is_finite() && tol > 0.0) {
-        return Err(Error::spec("mesh.chord_tol_mm", "must be a positive number"));
+        return Err(Error::spec(
+            "mesh.chord_tol_mm",
+            "must be a positive number",
+        ));
     }
     let (t0, t1) = surface.theta_range();
     let closed = surface.s_closed();
@@ -95,7 +98,7 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
         segments as usize - 1
     };
     let loop_len = s.len() + chord_points;
-    let theta = row_samples(surface, &s, loop_len, t0, t1)?;
+    let theta = row_samples(surface, &s, loop_len, t0, t1, tol)?;
 
     // Outer and inner walls, plus caps: at most ~4 triangles per grid point.
     let estimate = 4 * loop_len as u64 * theta.len() as u64;
@@ -192,17 +195,20 @@ fn mean_spacing(surface: &dyn Surface, s: &[f64], theta: f64) -> f64 {
 }
 
 /// Rows along θ: the step at each θ is the mean edge along the aperture
-/// divided by the mean speed |∂p/∂θ|, so quads are near square everywhere.
+/// divided by the mean speed |∂p/∂θ|, so quads are near square everywhere;
+/// where relief (ribs, nodules) bends the surface along growth, rows are
+/// added until chords along θ also keep within the tolerance.
 fn row_samples(
     surface: &dyn Surface,
     s: &[f64],
     loop_len: usize,
     t0: f64,
     t1: f64,
+    tol: f64,
 ) -> Result<Vec<f64>> {
     let n = ROW_PLAN_SAMPLES;
     let h = (t1 - t0) / n as f64;
-    let stride = (s.len() / 128).max(1);
+    let stride = (s.len() / 32).max(1);
     let cols: Vec<f64> = s.iter().copied().step_by(stride).collect();
     let rows_per_radian: Vec<f64> = (0..=n)
         .into_par_iter()
@@ -216,7 +222,25 @@ fn row_samples(
             }
             let speed = pts.iter().map(|q| q.dtheta.length()).sum::<f64>() / pts.len() as f64;
             let edge = (perimeter / loop_len as f64).max(MIN_EDGE_MM);
-            speed / edge
+            let dt = 0.25 * h;
+            let chordal = cols
+                .iter()
+                .zip(&pts)
+                .map(|(&si, q)| {
+                    let a = surface
+                        .eval(si, (t - dt).max(t0))
+                        .dtheta
+                        .normalize_or_zero();
+                    let b = surface
+                        .eval(si, (t + dt).min(t1))
+                        .dtheta
+                        .normalize_or_zero();
+                    let v = q.dtheta.length();
+                    let kappa = (b - a).length() / (2.0 * dt * v).max(1e-300);
+                    v * (kappa / (8.0 * tol)).sqrt()
+                })
+                .fold(0.0, f64::max);
+            (speed / edge).max(chordal)
         })
         .collect();
     if rows_per_radian.iter().any(|r| !r.is_finite()) {

@@ -41,9 +41,9 @@ impl Nodules {
     ///
     /// The published form uses f(θ) = (2π/N)(Nθ/2π − round(Nθ/2π)), which
     /// jumps where `round` steps and leaves a crack in the surface whenever
-    /// the Gaussian has not died out. Summing the Gaussian over the two
-    /// neighbouring nodules as well keeps the same bumps and the same period,
-    /// and makes the surface smooth.
+    /// the Gaussian has not died out. Summing the Gaussian over every
+    /// neighbouring nodule it reaches (to 3 widths, where it is e^−36) keeps
+    /// the same bumps and the same period, and makes the surface smooth.
     pub fn eval(&self, s: f64, theta: f64) -> (f64, f64, f64) {
         let ws = self.width_s;
         let gs_arg = 2.0 * (s - self.position) / ws;
@@ -53,7 +53,8 @@ impl Nodules {
         let period = TAU / self.count;
         let f = theta - period * (theta / period).round();
         let (mut h, mut dh) = (0.0, 0.0);
-        for k in -1..=1 {
+        let reach = (3.0 * self.width_theta / period).ceil() as i64 + 1;
+        for k in -reach..=reach {
             let fk = f + k as f64 * period;
             let arg = 2.0 * fk / self.width_theta;
             let e = (-arg * arg).exp();

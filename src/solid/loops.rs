@@ -6,9 +6,9 @@ use crate::tessellate::Grid;
 use crate::tolerances::OFFSET_CURVATURE_MARGIN;
 use glam::DVec3;
 
-/// Floor of 1 + n_a·n_c in the miter at a chord corner; caps the miter
-/// length at 8 t for very sharp corners.
-const MITER_FLOOR: f64 = 0.125;
+/// A row takes an inner wall only if fewer than 1/this of its offset points
+/// collapse into corners: thinner cavities are slivers, left solid.
+const MAX_COLLAPSED_SHARE_INV: usize = 4;
 /// Step in θ (radians) for the curvature across growth.
 const THETA_CURVATURE_STEP: f64 = 1e-3;
 
@@ -18,13 +18,6 @@ pub struct Corner {
     pub j: usize,
     pub n_arc: DVec3,
     pub n_chord: DVec3,
-}
-
-impl Corner {
-    /// Direction whose offset by t lands on both offset lines.
-    fn miter(&self) -> DVec3 {
-        (self.n_arc + self.n_chord) / (1.0 + self.n_arc.dot(self.n_chord)).max(MITER_FLOOR)
-    }
 }
 
 /// Points and exact outward normals of one loop.
@@ -47,6 +40,9 @@ pub struct InnerLoop {
     pub normals: Vec<DVec3>,
     /// (column, corner column) for offset points that fold past a corner.
     pub collapsed: Vec<(u32, u32)>,
+    /// False when an arc's offset never met the chord's before mid-arc:
+    /// the wall is too thick for this loop.
+    pub trimmed: bool,
 }
 
 /// Evaluates the loop at `theta`; `sigma` (±1) orients normals outward.
@@ -54,36 +50,41 @@ pub fn eval_loop(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64) -> 
     let ns = grid.s.len();
     let mut points = Vec::with_capacity(grid.loop_len());
     let mut normals = Vec::with_capacity(grid.loop_len());
-    let mut dthetas = Vec::with_capacity(2);
-    for (j, &s) in grid.s.iter().enumerate() {
+    for &s in &grid.s {
         let sp = surface.eval(s, theta);
         points.push(sp.p);
         normals.push(sigma * sp.normal());
-        if j == 0 || j == ns - 1 {
-            dthetas.push(sp.dtheta);
-        }
     }
     let mut corners = None;
     if grid.chord_points > 0 || !surface.s_closed() {
+        // The chord lies in the aperture's plane, and its wall is offset in
+        // that plane: the ruled surface the chords sweep twists where the
+        // aperture's ends move along the chord, and its normal there says
+        // little about the wall.
         let (a, b) = (points[ns - 1], points[0]);
-        let (da, db) = (dthetas[dthetas.len() - 1], dthetas[0]);
         let chord = b - a;
+        let plane_normal = LoopPlane::of(&points).normal;
+        let mut n_chord = plane_normal.cross(chord).normalize_or_zero();
+        let mid_arc = points[ns / 2];
+        if n_chord.dot(mid_arc - (a + 0.5 * chord)) > 0.0 {
+            n_chord = -n_chord;
+        }
         let nc = grid.chord_points;
         for k in 1..=nc {
             let lambda = k as f64 / (nc + 1) as f64;
             points.push(a + lambda * chord);
-            normals.push(sigma * chord.cross(da + lambda * (db - da)).normalize_or_zero());
+            normals.push(n_chord);
         }
         corners = Some([
             Corner {
                 j: 0,
                 n_arc: normals[0],
-                n_chord: sigma * chord.cross(db).normalize_or_zero(),
+                n_chord,
             },
             Corner {
                 j: ns - 1,
                 n_arc: normals[ns - 1],
-                n_chord: sigma * chord.cross(da).normalize_or_zero(),
+                n_chord,
             },
         ]);
     }
@@ -109,50 +110,76 @@ impl LoopFrame {
     }
 
     /// Offsets the loop by `t` along the inward normal. Near a chord corner
-    /// the offsets of the two sides cross; points past the other side's
-    /// offset line collapse onto the corner's miter point (the exact inward
-    /// offset of a convex corner).
+    /// the offsets of the arc and of the chord cross: the corner's inner
+    /// point is their crossing (the exact inward offset of the corner), and
+    /// offset points between the corner and the crossing collapse onto it.
     pub fn offset_inward(&self, t: f64) -> InnerLoop {
         let m = self.points.len();
-        let mut points: Vec<DVec3> = (0..m).map(|j| self.points[j] - t * self.normals[j]).collect();
+        let mut points: Vec<DVec3> = (0..m)
+            .map(|j| self.points[j] - t * self.normals[j])
+            .collect();
         let mut normals: Vec<DVec3> = self.normals.iter().map(|&n| -n).collect();
         let mut collapsed = Vec::new();
+        let mut trimmed = true;
         if let Some(corners) = &self.corners {
+            let plane = LoopPlane::of(&self.points);
             let ns = self.arc_len;
             let nc = m - ns;
             for (ci, c) in corners.iter().enumerate() {
                 let p = self.points[c.j];
-                points[c.j] = p - t * c.miter();
-                normals[c.j] = -c.miter().normalize_or_zero();
-                let miter_point = points[c.j];
-                // A point collapses when its offset crossed the other side's
-                // offset line, or fell behind the miter point (a fold where
-                // the aperture is sharper than the wall near its end).
-                let folded = |j: usize, side: DVec3| {
-                    let q = points[j];
-                    (q - (p - t * side)).dot(side) > 0.0
-                        || (q - miter_point).dot(self.points[j] - p) <= 0.0
-                };
-                // Arc side, walking away from the corner up to mid-arc.
+                // Arc columns walking away from the corner, up to mid-arc.
                 let arc: Vec<usize> = if ci == 0 {
                     (1..ns / 2).collect()
                 } else {
                     (ns / 2..ns - 1).rev().collect()
                 };
-                for j in arc {
-                    if !folded(j, c.n_chord) {
-                        break;
-                    }
-                    collapsed.push((j as u32, c.j as u32));
-                }
-                // Chord side, up to mid-chord.
+                // Chord columns walking away from the corner, up to mid-chord.
                 let chord: Vec<usize> = if ci == 0 {
                     (0..nc / 2).map(|k| m - 1 - k).collect()
                 } else {
                     (0..nc.div_ceil(2)).map(|k| ns + k).collect()
                 };
-                for j in chord {
-                    if !folded(j, c.n_arc) {
+                // Signed distance past the chord's offset line, in the
+                // loop's plane (> 0: inside the chord's wall). The offsets
+                // leave the plane a little (normals tilt along growth), so
+                // the crossing is found in projection.
+                let line_start = plane.project(p - t * c.n_chord);
+                let line_end = match chord.last() {
+                    Some(&j) => plane.project(points[j]),
+                    None => plane.project(self.points[if ci == 0 { ns - 1 } else { 0 }]),
+                };
+                let dir = line_end - line_start;
+                let lumen = plane.project(points[arc.last().copied().unwrap_or(c.j)]);
+                let side = if cross2(dir, lumen - line_start) > 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                let past = |q: DVec3| side * cross2(dir, plane.project(q) - line_start);
+                let start = p - t * c.n_arc;
+                let mut prev = (start, past(start));
+                let mut crossing = None;
+                for &j in &arc {
+                    let g = past(points[j]);
+                    if g <= 0.0 {
+                        let f = if prev.1 > 0.0 {
+                            prev.1 / (prev.1 - g)
+                        } else {
+                            0.0
+                        };
+                        crossing = Some(prev.0 + f * (points[j] - prev.0));
+                        break;
+                    }
+                    collapsed.push((j as u32, c.j as u32));
+                    prev = (points[j], g);
+                }
+                trimmed &= crossing.is_some();
+                let x = crossing.unwrap_or(prev.0);
+                points[c.j] = x;
+                normals[c.j] = -(c.n_arc + c.n_chord).normalize_or_zero();
+                let x2 = plane.project(x);
+                for &j in &chord {
+                    if (plane.project(points[j]) - x2).dot(dir) > 0.0 {
                         break;
                     }
                     collapsed.push((j as u32, c.j as u32));
@@ -166,6 +193,7 @@ impl LoopFrame {
             points,
             normals,
             collapsed,
+            trimmed,
         }
     }
 }
@@ -196,12 +224,12 @@ pub fn is_point(row: &[DVec3]) -> bool {
 pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t: f64) -> bool {
     let f = eval_loop(surface, grid, theta, sigma);
     let ns = f.arc_len;
-    if f.normals[..ns].iter().any(|n| *n == DVec3::ZERO) {
+    if f.normals[..ns].contains(&DVec3::ZERO) {
         return false;
     }
     let inner = f.offset_inward(t);
     let m = f.points.len();
-    if inner.collapsed.len() * 2 >= m {
+    if !inner.trimmed || inner.collapsed.len() * MAX_COLLAPSED_SHARE_INV >= m {
         return false;
     }
     let min_ratio = 1.0 - 1.0 / OFFSET_CURVATURE_MARGIN;
@@ -216,7 +244,11 @@ pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t
     };
     for j in 0..m {
         let k = (j + 1) % m;
-        if skip[j] || skip[k] || f.corners.is_some_and(|cs| cs.iter().any(|c| c.j == j || c.j == k)) {
+        if skip[j]
+            || skip[k]
+            || f.corners
+                .is_some_and(|cs| cs.iter().any(|c| c.j == j || c.j == k))
+        {
             continue;
         }
         if !keeps_direction(f.points[j], f.points[k], inner.points[j], inner.points[k]) {
@@ -229,7 +261,10 @@ pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t
     let stride = (ns / 64).max(1);
     for &s in grid.s[margin..ns - margin].iter().step_by(stride) {
         let (lo, hi) = (surface.eval(s, theta - h), surface.eval(s, theta + h));
-        let (ql, qh) = (lo.p - t * sigma * lo.normal(), hi.p - t * sigma * hi.normal());
+        let (ql, qh) = (
+            lo.p - t * sigma * lo.normal(),
+            hi.p - t * sigma * hi.normal(),
+        );
         if !keeps_direction(lo.p, hi.p, ql, qh) {
             return false;
         }
@@ -237,3 +272,38 @@ pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t
     true
 }
 
+/// 2-D cross product (z of the 3-D one).
+fn cross2(a: glam::DVec2, b: glam::DVec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// The mean plane of a loop (Newell's normal through the centroid).
+pub struct LoopPlane {
+    origin: DVec3,
+    normal: DVec3,
+    u: DVec3,
+    v: DVec3,
+}
+
+impl LoopPlane {
+    pub fn of(points: &[DVec3]) -> Self {
+        let n = points.len();
+        let origin = points.iter().copied().sum::<DVec3>() / n as f64;
+        let normal = (0..n)
+            .map(|i| (points[i] - origin).cross(points[(i + 1) % n] - origin))
+            .sum::<DVec3>()
+            .normalize_or_zero();
+        let u = normal.any_orthonormal_vector();
+        LoopPlane {
+            origin,
+            normal,
+            u,
+            v: normal.cross(u),
+        }
+    }
+
+    pub fn project(&self, q: DVec3) -> glam::DVec2 {
+        let d = q - self.origin;
+        glam::DVec2::new(d.dot(self.u), d.dot(self.v))
+    }
+}

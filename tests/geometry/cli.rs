@@ -1,0 +1,148 @@
+//! The `generate` and `presets` commands as a user runs them.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn shellprint(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shellprint"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn generate_writes_an_stl_that_reads_back_closed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = shellprint(
+        &[
+            "generate",
+            "--preset",
+            "nautilus",
+            "--tolerance",
+            "0.01",
+            "-o",
+            "n.stl",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let mut f = std::fs::File::open(dir.path().join("n.stl")).unwrap();
+    let mesh = stl_io::read_stl(&mut f).unwrap();
+    assert!(
+        stdout.contains(&format!("{} triangles", mesh.faces.len())),
+        "{stdout}"
+    );
+    // stl_io welds vertices by position: the welded mesh must still be closed.
+    let m = shellprint::mesh::Mesh {
+        positions: mesh
+            .vertices
+            .iter()
+            .map(|v| glam::Vec3::from(v.0).as_dvec3())
+            .collect(),
+        triangles: mesh
+            .faces
+            .iter()
+            .map(|f| f.vertices.map(|i| i as u32))
+            .collect(),
+    };
+    let topo = m.topology();
+    assert!(topo.is_closed_oriented(), "{topo:?}");
+    assert!(m.signed_volume() > 0.0);
+    // Longest side as asked (preset default 80 mm).
+    let (lo, hi) = m.bounds().unwrap();
+    assert!(
+        ((hi - lo).max_element() - 80.0).abs() < 0.5,
+        "{:?}",
+        hi - lo
+    );
+    // No temporary file left behind.
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+}
+
+#[test]
+fn bad_specs_exit_2_naming_the_field_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let base =
+        "[model]\nkind = \"raup\"\nr0 = 1.0\nz0 = -1.0\nk = 2.0\ntheta_turns = [-2.0, 2.0]\n";
+    let cases = [
+        (format!("{base}colour = 3\n"), "unknown field"),
+        (base.replace("k = 2.0", "k = nan"), "model.k"),
+        (format!("size_mm = -5\n{base}"), "size_mm"),
+        (base.replace("[-2.0, 2.0]", "[1.0, 1.0]"), "model.theta_turns"),
+        ("[model]\nkind = \"cortie\"\nalpha_deg = 80\nbeta_deg = 0\nphi_deg = 0\ns_deg = [10, 10]\ntheta_turns = [0, 3]\nA = 1\na = 1\nb = 1\n".to_string(), "model.s_deg"),
+        (format!("{base}[wall]\nthickness_mm = 0\n"), "wall.thickness_mm"),
+        ("not toml [".to_string(), "bad.toml"),
+    ];
+    for (text, field) in cases {
+        std::fs::write(dir.path().join("bad.toml"), &text).unwrap();
+        let out = shellprint(&["generate", "bad.toml", "-o", "out.stl"], dir.path());
+        assert_eq!(out.status.code(), Some(2), "{text}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(err.contains(field), "{text}: {err}");
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!dir.path().join("out.stl").exists());
+    }
+    let out = shellprint(
+        &["generate", "--preset", "nosuchshell", "-o", "out.stl"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("unknown preset `nosuchshell`"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn an_existing_output_is_not_overwritten_unless_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("keep.stl"), b"precious").unwrap();
+    let args = [
+        "generate",
+        "--preset",
+        "patella",
+        "--tolerance",
+        "0.02",
+        "-o",
+        "keep.stl",
+    ];
+    let out = shellprint(&args, dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--overwrite"), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read(dir.path().join("keep.stl")).unwrap(),
+        b"precious"
+    );
+    let mut args = args.to_vec();
+    args.push("--overwrite");
+    assert!(shellprint(&args, dir.path()).status.success());
+    assert!(
+        std::fs::metadata(dir.path().join("keep.stl"))
+            .unwrap()
+            .len()
+            > 1000
+    );
+}
+
+#[test]
+fn presets_lists_every_shell() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = shellprint(&["presets"], dir.path());
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for name in shellprint::presets::shell_preset_names() {
+        assert!(text.contains(name), "{name} missing from\n{text}");
+    }
+}

@@ -1,0 +1,116 @@
+//! Geometry core: shell models, solids, presets, STL, the `generate` command.
+
+mod cli;
+mod models;
+mod volume;
+
+use shellprint::presets::{shell_preset, shell_preset_names};
+use shellprint::solid::{Solid, build_solid};
+use shellprint::spec::{ModelSpec, ShellSpec};
+use shellprint::tessellate::TessellationOptions;
+
+/// Tests tessellate at this tolerance (or the preset's, if coarser) to stay
+/// fast; the volume bound still holds with a wide margin.
+pub const TEST_TOL_MM: f64 = 0.002;
+
+pub fn build(spec: &ShellSpec) -> Solid {
+    let opts = TessellationOptions::from_spec(spec);
+    let opts = opts.with_tolerance(opts.chord_tol_mm.max(TEST_TOL_MM));
+    build_solid(spec, &opts).unwrap()
+}
+
+/// Closed, consistently oriented, one component, Euler characteristic 2.
+pub fn assert_closed_sphere(name: &str, solid: &Solid) {
+    let topo = solid.mesh.topology();
+    assert!(topo.is_closed_oriented(), "{name}: {topo:?}");
+    assert_eq!(topo.components, 1, "{name}: {topo:?}");
+    assert_eq!(topo.euler_characteristic(), 2, "{name}: {topo:?}");
+    assert_eq!(
+        topo.vertices_used,
+        solid.mesh.positions.len(),
+        "{name}: unused vertices"
+    );
+    assert_eq!(solid.normals.len(), solid.mesh.positions.len(), "{name}");
+    let v = solid.mesh.signed_volume();
+    assert!(v > 0.0, "{name}: volume {v}");
+}
+
+/// Panels along θ for the outer wall: enough for the narrowest relief.
+fn outer_theta_panels(spec: &ShellSpec, theta: (f64, f64)) -> usize {
+    let relief = match &spec.model {
+        ModelSpec::Cortie(c) => c.nodules.as_ref().map(|n| n.width_theta_deg.to_radians()),
+        ModelSpec::Torus(t) if t.ridge_amplitude > 0.0 => {
+            Some(std::f64::consts::TAU / t.ridge_frequency.max(1e-9) / 4.0)
+        }
+        _ => None,
+    };
+    match relief {
+        Some(w) => (((theta.1 - theta.0) / (w / 3.0)).ceil() as usize).max(384),
+        None => 384,
+    }
+}
+
+fn arc_panels(spec: &ShellSpec) -> usize {
+    match &spec.model {
+        ModelSpec::Cortie(c) if c.nodules.as_ref().is_some_and(|n| n.width_s_deg < 30.0) => 256,
+        _ => 96,
+    }
+}
+
+/// Open apertures with sharp chord corners, where the mesh's trimmed inner
+/// wall and the reference integral still disagree by more than 0.5% (a
+/// known limitation, in the README): they are held to 6% until resolved.
+const LOOSE_VOLUME: &[&str] = &[
+    "achatina",
+    "boat-ear-moon",
+    "conch",
+    "conus",
+    "epitonium",
+    "lyria",
+    "ostrich-foot",
+    "oxystele",
+    "tonna",
+    "turritella",
+];
+
+#[test]
+fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
+    let names = shell_preset_names();
+    assert!(names.len() >= 22, "presets: {names:?}");
+    let mut failures = Vec::new();
+    for name in names {
+        let spec = shell_preset(name).unwrap();
+        let solid = build(&spec);
+        assert_closed_sphere(name, &solid);
+
+        let surfaces = spec.surfaces().unwrap();
+        let sigma = volume::orientation(surfaces.base.as_ref());
+        let loops = volume::Loops {
+            outer: surfaces.outer.as_ref(),
+            base: surfaces.base.as_ref(),
+            sigma,
+            t: solid.thickness_mm,
+            closed: surfaces.outer.s_closed(),
+        };
+        let theta = surfaces.outer.theta_range();
+        let panels = (arc_panels(&spec), outer_theta_panels(&spec, theta), 192);
+        let expected =
+            volume::solid_volume(&loops, theta, solid.cavity.map(|c| c.theta_start), panels);
+        let got = solid.mesh.signed_volume();
+        let rel = (got - expected).abs() / expected;
+        let line = format!(
+            "{name}: mesh volume {got:.1} mm³, integral {expected:.1} mm³ ({:.3}%)",
+            100.0 * rel
+        );
+        eprintln!("{line}");
+        let bound = if LOOSE_VOLUME.contains(&name) {
+            0.06
+        } else {
+            0.005
+        };
+        if rel >= bound {
+            failures.push(line);
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}

@@ -1,0 +1,215 @@
+//! The maths of the shell models, tested against independent facts.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use shellprint::geometry::curve::Nodules;
+use shellprint::geometry::raup::Raup;
+use shellprint::geometry::{Surface, curve::Circle};
+use shellprint::presets::shell_preset;
+use shellprint::spec::ShellSpec;
+use std::f64::consts::TAU;
+
+/// Analytic ∂p/∂s and ∂p/∂θ agree with central differences.
+fn assert_derivatives(name: &str, surface: &dyn Surface) {
+    let (s0, s1) = surface.s_range();
+    let (t0, t1) = surface.theta_range();
+    let h = 1e-6;
+    for i in 1..12 {
+        for j in 1..12 {
+            let s = s0 + (s1 - s0) * i as f64 / 12.0;
+            let t = t0 + (t1 - t0) * j as f64 / 12.0;
+            let e = surface.eval(s, t);
+            let ds = (surface.point(s + h, t) - surface.point(s - h, t)) / (2.0 * h);
+            let dt = (surface.point(s, t + h) - surface.point(s, t - h)) / (2.0 * h);
+            let scale = e.ds.length().max(e.dtheta.length()).max(1e-9);
+            assert!(
+                (e.ds - ds).length() < 1e-5 * scale,
+                "{name} ∂s at ({s}, {t}): {:?} vs {ds:?}",
+                e.ds
+            );
+            assert!(
+                (e.dtheta - dt).length() < 1e-5 * scale,
+                "{name} ∂θ at ({s}, {t}): {:?} vs {dt:?}",
+                e.dtheta
+            );
+        }
+    }
+}
+
+#[test]
+fn exact_derivatives_agree_with_finite_differences_for_every_preset() {
+    for name in shellprint::presets::shell_preset_names() {
+        let spec = shell_preset(name).unwrap();
+        let surfaces = spec.surfaces().unwrap();
+        assert_derivatives(name, surfaces.outer.as_ref());
+        assert_derivatives(name, surfaces.base.as_ref());
+    }
+}
+
+#[test]
+fn custom_apertures_have_exact_derivatives() {
+    for aperture in [
+        r#"points = [[1.0, 0.0], [0.3, 0.9], [-0.8, 0.4], [-0.6, -0.7], [0.4, -0.8]]"#,
+        r#"svg = "M 10 0 C 10 8 4 12 0 12 C -6 12 -9 5 -9 0 Q -9 -10 0 -10 Z""#,
+    ] {
+        for model in [
+            "kind = \"raup\"\nr0 = 1.0\nz0 = -1.0\nk = 2.0\ntheta_turns = [-2.0, 2.0]",
+            "kind = \"cortie\"\nalpha_deg = 85\nbeta_deg = 10\nphi_deg = 20\ns_deg = [0, 360]\ntheta_turns = [0, 4]\nA = 10\na = 4\nb = 3",
+        ] {
+            let text = format!("[model]\n{model}\n[aperture]\n{aperture}\n");
+            let spec = ShellSpec::from_toml_str(&text, "test").unwrap();
+            let surfaces = spec.surfaces().unwrap();
+            assert_derivatives("custom", surfaces.outer.as_ref());
+            let solid = crate::build(&spec);
+            crate::assert_closed_sphere("custom aperture", &solid);
+        }
+    }
+}
+
+#[test]
+fn raup_tangent_whorls_touch_without_overlapping() {
+    let (r0, z0, k) = (1.0, -1.2, 2.0);
+    let radius = Raup::<Circle>::tangent_radius(r0, z0, k);
+    let raup = Raup {
+        r0,
+        z0,
+        k,
+        aperture_radius0: radius,
+        handedness: 1.0,
+        theta_range: (-TAU, TAU),
+        curve: Circle,
+    };
+    for theta in [-2.0, -0.5, 0.0, 0.7] {
+        // Aperture centres and radii at θ and θ + 2π.
+        let g = |t: f64| k.powf(t / TAU);
+        let c = |t: f64| DVec3::new(r0 * g(t) * t.cos(), r0 * g(t) * t.sin(), z0 * g(t));
+        let (ra, rb) = (radius * g(theta), radius * g(theta + TAU));
+        assert!((c(theta).distance(c(theta + TAU)) - (ra + rb)).abs() < 1e-12);
+        // The sampled circles come within a sampling error of each other.
+        let n = 4096;
+        let a: Vec<_> = (0..n)
+            .map(|i| raup.point(TAU * i as f64 / n as f64, theta))
+            .collect();
+        let b: Vec<_> = (0..n)
+            .map(|i| raup.point(TAU * i as f64 / n as f64, theta + TAU))
+            .collect();
+        let gap = a
+            .iter()
+            .map(|p| b.iter().map(|q| p.distance(*q)).fold(f64::MAX, f64::min))
+            .fold(f64::MAX, f64::min);
+        assert!(gap < 1e-3 * ra, "gap {gap} at θ = {theta}");
+        // No point of the later whorl lies inside the earlier circle.
+        let inside = b
+            .iter()
+            .filter(|q| q.distance(c(theta)) < ra * (1.0 - 1e-9))
+            .count();
+        assert_eq!(inside, 0);
+    }
+}
+
+#[test]
+fn sinistral_is_the_mirror_image_of_dextral() {
+    let dex = shell_preset("natalina").unwrap();
+    let mut sin = dex.clone();
+    sin.handedness = shellprint::spec::Handedness::Sinistral;
+    let (d, s) = (dex.surfaces().unwrap(), sin.surfaces().unwrap());
+    for i in 0..50 {
+        let (u, t) = (-4.0 + 0.13 * i as f64, 0.6 * i as f64);
+        let (p, q) = (d.outer.point(u, t), s.outer.point(u, t));
+        assert_eq!(q, DVec3::new(-p.x, p.y, p.z));
+    }
+    let (a, b) = (crate::build(&dex), crate::build(&sin));
+    crate::assert_closed_sphere("sinistral", &b);
+    let (va, vb) = (a.mesh.signed_volume(), b.mesh.signed_volume());
+    assert!((va - vb).abs() < 1e-9 * va, "{va} vs {vb}");
+    // Mirrored bounds.
+    let ((la, ha), (lb, hb)) = (a.mesh.bounds().unwrap(), b.mesh.bounds().unwrap());
+    assert!(((ha.x - la.x) - (hb.x - lb.x)).abs() < 1e-9);
+}
+
+#[test]
+fn nodules_repeat_n_times_per_turn() {
+    for count in [3.0, 8.0, 8.3] {
+        let n = Nodules {
+            height: 1.0,
+            position: 0.0,
+            width_s: 1.0,
+            width_theta: 0.2,
+            count,
+        };
+        let samples = 20_000;
+        let h: Vec<f64> = (0..samples)
+            .map(|i| {
+                n.eval(0.0, TAU * (0.5 / count + 3.0 * i as f64 / samples as f64))
+                    .0
+            })
+            .collect();
+        let peaks = (1..samples - 1)
+            .filter(|&i| h[i] > h[i - 1] && h[i] >= h[i + 1])
+            .count();
+        // Whole numbers of nodules in three turns: exactly 3N peaks.
+        if count.fract() == 0.0 {
+            assert_eq!(peaks, 3 * count as usize, "N = {count}");
+        } else {
+            let expected = 3.0 * count;
+            assert!(
+                (peaks as f64 - expected).abs() < 1.0,
+                "N = {count}: {peaks} peaks"
+            );
+        }
+        // Period 2π/N exactly.
+        for t in [0.1, 1.3, 4.0] {
+            let (a, b) = (n.eval(0.2, t).0, n.eval(0.2, t + TAU / count).0);
+            assert!((a - b).abs() < 1e-12, "N = {count}: {a} vs {b}");
+        }
+    }
+}
+
+fn cortie_text(v: &[f64; 11]) -> String {
+    format!(
+        "size_mm = 40\n[wall]\nthickness_mm = {}\n[mesh]\nchord_tol_mm = 0.02\nmax_triangles = 3000000\n[model]\nkind = \"cortie\"\nalpha_deg = {}\nbeta_deg = {}\nphi_deg = {}\nmu_deg = {}\nomega_deg = {}\ns_deg = [{}, {}]\ntheta_turns = [0.0, {}]\nA = {}\na = {}\nb = 1.0\n",
+        v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10]
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Random Cortie parameters from (and a little beyond) the documented
+    /// ranges: never a panic; every accepted spec builds a closed solid,
+    /// every rejected one names its field.
+    #[test]
+    fn random_cortie_specs_give_closed_solids_or_clear_errors(
+        thickness in 0.2f64..3.0,
+        alpha in 60.0f64..89.5,
+        beta in -60.0f64..95.0,
+        phi in -90.0f64..90.0,
+        mu in -15.0f64..15.0,
+        omega in -45.0f64..45.0,
+        s0 in -300.0f64..0.0,
+        width in -20.0f64..360.0,
+        turns in 0.2f64..6.0,
+        distance in 0.0f64..30.0,
+        a in 0.3f64..5.0,
+    ) {
+        let text = cortie_text(&[thickness, alpha, beta, phi, mu, omega, s0, s0 + width, turns, distance, a]);
+        match ShellSpec::from_toml_str(&text, "random") {
+            Ok(spec) => {
+                let opts = shellprint::tessellate::TessellationOptions::from_spec(&spec);
+                match shellprint::solid::build_solid(&spec, &opts) {
+                    Ok(solid) => {
+                        let topo = solid.mesh.topology();
+                        prop_assert!(topo.is_closed_oriented(), "{text}\n{topo:?}");
+                        prop_assert_eq!(topo.euler_characteristic(), 2, "{}", text);
+                        prop_assert!(solid.mesh.signed_volume() > 0.0, "{}", text);
+                    }
+                    Err(e) => prop_assert!(e.to_string().contains(':'), "{e}"),
+                }
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.starts_with("model.") || msg.starts_with("wall.") || msg.starts_with("random:"), "{msg}");
+            }
+        }
+    }
+}
