@@ -6,6 +6,7 @@
 
 pub mod atomic;
 pub mod error;
+pub mod gcode;
 pub mod geometry;
 pub mod mesh;
 pub mod stl;
