@@ -1,0 +1,87 @@
+//! `mock-printer`: a mock Marlin printer on a pseudo-terminal. Prints the
+//! path to open (e.g. `/dev/pts/7`) and runs until killed.
+
+use firmware_mocks::{Fault, LinkConfig, MockConfig, MockPrinter};
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: mock-printer [--advanced-ok] [--baud N] [--time-scale S] [--rx-buffer BYTES]
+  [--queue N] [--no-ok-after-resend] [--seed N]
+  [--corrupt-in RATE] [--corrupt-out RATE] [--drop-ok RATE] [--duplicate-resend RATE]
+  [--silence RATE:SECONDS] [--reset-rate RATE]
+  [--at LINE:FAULT]...   FAULT = corrupt-in | corrupt-out | drop-ok | duplicate-resend |
+                                 silence=SECONDS | reset | thermal-runaway";
+
+fn parse_fault(s: &str) -> Result<(i64, Fault), String> {
+    let (line, f) = s.split_once(':').ok_or(format!("--at {s}: expected LINE:FAULT"))?;
+    let line: i64 = line.parse().map_err(|_| format!("--at {s}: bad line number"))?;
+    let fault = match f {
+        "corrupt-in" => Fault::CorruptIn,
+        "corrupt-out" => Fault::CorruptOut,
+        "drop-ok" => Fault::DropOk,
+        "duplicate-resend" => Fault::DuplicateResend,
+        "reset" => Fault::Reset,
+        "thermal-runaway" => Fault::ThermalRunaway,
+        _ => match f.strip_prefix("silence=").map(str::parse::<f64>) {
+            Some(Ok(s)) => Fault::Silence { s },
+            _ => return Err(format!("--at {s}: unknown fault `{f}`")),
+        },
+    };
+    Ok((line, fault))
+}
+
+fn parse(args: &[String]) -> Result<(MockConfig, LinkConfig), String> {
+    let mut cfg = MockConfig::default();
+    let mut link = LinkConfig::default();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut val = || it.next().cloned().ok_or(format!("{a}: missing value"));
+        let num = |v: String| v.parse::<f64>().map_err(|_| format!("{a}: `{v}` is not a number"));
+        match a.as_str() {
+            "--advanced-ok" => cfg.advanced_ok = true,
+            "--no-ok-after-resend" => cfg.ok_after_resend = false,
+            "--baud" => link.baud = Some(num(val()?)? as u32),
+            "--time-scale" => link.time_scale = num(val()?)?,
+            "--rx-buffer" => cfg.rx_buffer_bytes = num(val()?)?.max(2.0) as usize,
+            "--queue" => cfg.queue_size = num(val()?)?.max(1.0) as usize,
+            "--seed" => cfg.seed = num(val()?)? as u64,
+            "--corrupt-in" => cfg.faults.corrupt_in_rate = num(val()?)?,
+            "--corrupt-out" => cfg.faults.corrupt_out_rate = num(val()?)?,
+            "--drop-ok" => cfg.faults.drop_ok_rate = num(val()?)?,
+            "--duplicate-resend" => cfg.faults.duplicate_resend_rate = num(val()?)?,
+            "--reset-rate" => cfg.faults.reset_rate = num(val()?)?,
+            "--silence" => {
+                let v = val()?;
+                let (r, s) = v.split_once(':').ok_or("--silence: expected RATE:SECONDS")?;
+                cfg.faults.silence_rate = num(r.into())?;
+                cfg.faults.silence_s = num(s.into())?;
+            }
+            "--at" => cfg.faults.at_line.push(parse_fault(&val()?)?),
+            "-h" | "--help" => return Err(USAGE.into()),
+            _ => return Err(format!("unknown argument `{a}`\n{USAGE}")),
+        }
+    }
+    Ok((cfg, link))
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (cfg, link) = match parse(&args) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let printer = match MockPrinter::start(cfg, link) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot open a pseudo-terminal: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    println!("{}", printer.path().display());
+    eprintln!("mock-printer: listening on {} (Ctrl-C to stop)", printer.path().display());
+    loop {
+        std::thread::sleep(std::time::Duration::from_secs(3600));
+    }
+}
