@@ -9,6 +9,7 @@ pub mod error;
 pub mod gcode;
 pub mod geometry;
 pub mod mesh;
+pub mod send;
 pub mod stl;
 pub mod tolerances;
 

@@ -454,7 +454,11 @@ impl Marlin {
         }
         let m = self.cfg.heater.clone();
         for (i, h) in self.heaters.iter_mut().enumerate() {
-            let rate = if i == 0 { m.hotend_heat_c_per_s } else { m.bed_heat_c_per_s };
+            let rate = if i == 0 {
+                m.hotend_heat_c_per_s
+            } else {
+                m.bed_heat_c_per_s
+            };
             if h.target_c > h.temp_c {
                 h.temp_c = (h.temp_c + rate * dt).min(h.target_c);
             } else {
@@ -479,7 +483,8 @@ impl Marlin {
                 if floor > h.target_c + TEMP_WINDOW_C {
                     return f64::INFINITY;
                 }
-                return self.now_s + (h.temp_c - h.target_c - TEMP_WINDOW_C) / self.cfg.heater.cool_c_per_s;
+                return self.now_s
+                    + (h.temp_c - h.target_c - TEMP_WINDOW_C) / self.cfg.heater.cool_c_per_s;
             }
             return self.now_s;
         }
@@ -552,7 +557,10 @@ impl Marlin {
                 t = t.min(self.next_busy_s);
             }
             Some(Running::Until { t_s }) => t = t.min(*t_s).min(self.next_busy_s),
-            Some(Running::Heat { heater, cooling_too }) => {
+            Some(Running::Heat {
+                heater,
+                cooling_too,
+            }) => {
                 t = t
                     .min(self.heat_done_at(*heater, *cooling_too))
                     .min(self.next_heat_report_s);
@@ -609,7 +617,10 @@ impl Marlin {
                     false
                 }
                 Running::Until { t_s } => self.now_s >= t_s,
-                Running::Heat { heater, cooling_too } => {
+                Running::Heat {
+                    heater,
+                    cooling_too,
+                } => {
                     let done = self.m108 || self.heat_done_at(heater, cooling_too) <= self.now_s;
                     self.m108 = false;
                     done
@@ -633,7 +644,10 @@ impl Marlin {
     }
 
     fn push_block(&mut self, duration_s: f64, record: usize) {
-        let start = self.planner.back().map_or(self.now_s, |b| b.0.max(self.now_s));
+        let start = self
+            .planner
+            .back()
+            .map_or(self.now_s, |b| b.0.max(self.now_s));
         let end = start + duration_s;
         if end <= self.now_s {
             if let Some(r) = self.record.get_mut(record) {
@@ -756,7 +770,9 @@ impl Marlin {
         let numbered = l.first() == Some(&b'N');
         if numbered && l.len() > 1 {
             let peek_n = strtol(&l[1..]);
-            let at = self.take_fault(peek_n, |f| matches!(f, Fault::CorruptIn | Fault::DuplicateResend));
+            let at = self.take_fault(peek_n, |f| {
+                matches!(f, Fault::CorruptIn | Fault::DuplicateResend)
+            });
             if at == Some(Fault::DuplicateResend) {
                 self.dup_next_resend = true;
             }
@@ -797,13 +813,18 @@ impl Marlin {
             self.last_n = gcode_n;
             n = Some(gcode_n);
             // Skip "N<n> ".
-            let sp = command.iter().position(|&b| b == b' ').unwrap_or(command.len());
+            let sp = command
+                .iter()
+                .position(|&b| b == b' ')
+                .unwrap_or(command.len());
             command = &command[sp..];
         }
         let command = String::from_utf8_lossy(command).trim().to_string();
         if let Some(n) = n {
             let mut faults = Vec::new();
-            while let Some(f) = self.take_fault(n, |f| !matches!(f, Fault::CorruptIn | Fault::DuplicateResend)) {
+            while let Some(f) = self.take_fault(n, |f| {
+                !matches!(f, Fault::CorruptIn | Fault::DuplicateResend)
+            }) {
                 faults.push(f);
             }
             let p = self.cfg.faults.clone();
@@ -861,7 +882,11 @@ impl Marlin {
             self.corrupt_next_reply = true;
         }
         let cmd = q.command.as_str();
-        let code = cmd.split_whitespace().next().unwrap_or("").to_ascii_uppercase();
+        let code = cmd
+            .split_whitespace()
+            .next()
+            .unwrap_or("")
+            .to_ascii_uppercase();
         let valid = code.len() >= 2
             && matches!(code.as_bytes()[0], b'G' | b'M' | b'T')
             && code[1..].bytes().all(|b| b.is_ascii_digit() || b == b'.');
@@ -881,7 +906,11 @@ impl Marlin {
                 let before = self.pos_mm;
                 for (i, a) in ['X', 'Y', 'Z', 'E'].iter().enumerate() {
                     if let Some(v) = word(cmd, *a) {
-                        let rel = if i == 3 { self.relative_e } else { self.relative_xyz };
+                        let rel = if i == 3 {
+                            self.relative_e
+                        } else {
+                            self.relative_xyz
+                        };
                         self.pos_mm[i] = if rel { self.pos_mm[i] + v } else { v };
                     }
                 }
@@ -1061,7 +1090,10 @@ mod tests {
         let out = String::from_utf8(m.take_output()).unwrap();
         assert!(out.starts_with("start\necho:Marlin"));
         assert_eq!(run(&mut m, "N0 M110 N0*125\n", 0.0), "ok\n");
-        assert_eq!(run(&mut m, &frame(1, "G28"), 10.0), "echo:busy: processing\necho:busy: processing\necho:busy: processing\nok\n");
+        assert_eq!(
+            run(&mut m, &frame(1, "G28"), 10.0),
+            "echo:busy: processing\necho:busy: processing\necho:busy: processing\nok\n"
+        );
         assert_eq!(m.record()[1].command, "G28");
         assert_eq!(m.record()[1].n, Some(1));
     }
@@ -1082,7 +1114,10 @@ mod tests {
             run(&mut m, "N1 G28\n", 0.0),
             "Error:No Checksum with line number, Last Line: 0\nResend: 1\nok\n"
         );
-        assert_eq!(run(&mut m, &frame(1, "M105"), 0.0), "ok T:20.00 /0.00 B:20.00 /0.00 @:0 B@:0\n");
+        assert_eq!(
+            run(&mut m, &frame(1, "M105"), 0.0),
+            "ok T:20.00 /0.00 B:20.00 /0.00 @:0 B@:0\n"
+        );
     }
 
     #[test]
@@ -1103,7 +1138,11 @@ mod tests {
             ..MockConfig::default()
         });
         // Planner holds one move: the second waits for the first (10 mm at 10 mm/s).
-        let out = run(&mut m, &format!("{}{}", frame(1, "G1 X10 F600"), frame(2, "G1 X20")), 0.5);
+        let out = run(
+            &mut m,
+            &format!("{}{}", frame(1, "G1 X10 F600"), frame(2, "G1 X20")),
+            0.5,
+        );
         assert_eq!(out, "ok\n");
         assert_eq!(run(&mut m, "", 1.0), "ok\n");
         assert!(m.record()[0].completed);
@@ -1119,7 +1158,10 @@ mod tests {
         let out = run(&mut m, &frame(1, "M109 S200"), 89.0);
         assert_eq!(out.lines().filter(|l| l.ends_with("W:?")).count(), 89);
         assert!(!out.contains("ok"));
-        assert!(out.starts_with(" T:22.00 /200.00 B:20.00 /0.00 @:127 B@:0 W:?\n"), "{out}");
+        assert!(
+            out.starts_with(" T:22.00 /200.00 B:20.00 /0.00 @:127 B@:0 W:?\n"),
+            "{out}"
+        );
         assert_eq!(run(&mut m, "", 90.0), "ok\n");
     }
 
@@ -1138,7 +1180,10 @@ mod tests {
         feed(&mut m, &frame(1, "M109 S200"));
         m.advance(1.0);
         m.take_output();
-        assert_eq!(run(&mut m, "M112\n", 1.5), "Error:Printer halted. kill() called!\n");
+        assert_eq!(
+            run(&mut m, "M112\n", 1.5),
+            "Error:Printer halted. kill() called!\n"
+        );
         assert!(m.is_halted());
         assert_eq!(run(&mut m, &frame(2, "G28"), 2.0), "");
         m.reset();

@@ -46,7 +46,11 @@ pub struct MockPrinter {
 }
 
 fn cvt(r: libc::c_int) -> io::Result<libc::c_int> {
-    if r < 0 { Err(io::Error::last_os_error()) } else { Ok(r) }
+    if r < 0 {
+        Err(io::Error::last_os_error())
+    } else {
+        Ok(r)
+    }
 }
 
 fn set_raw(fd: libc::c_int) -> io::Result<()> {
@@ -79,7 +83,11 @@ fn open_pty() -> io::Result<(OwnedFd, OwnedFd, PathBuf)> {
         set_raw(s)?;
         let fl = cvt(libc::fcntl(m, libc::F_GETFL))?;
         cvt(libc::fcntl(m, libc::F_SETFL, fl | libc::O_NONBLOCK))?;
-        Ok((master, slave, PathBuf::from(path.to_string_lossy().into_owned())))
+        Ok((
+            master,
+            slave,
+            PathBuf::from(path.to_string_lossy().into_owned()),
+        ))
     }
 }
 
@@ -157,7 +165,11 @@ fn run(master: OwnedFd, fw: Arc<Mutex<Marlin>>, stop: Arc<AtomicBool>, link: Lin
     let fd = master.as_raw_fd();
     let start = Instant::now();
     let bps = link.baud.map(|b| b as f64 / 10.0);
-    let scale = if link.time_scale > 0.0 { link.time_scale } else { 1.0 };
+    let scale = if link.time_scale > 0.0 {
+        link.time_scale
+    } else {
+        1.0
+    };
     let (mut wire_in, mut wire_out) = (VecDeque::<u8>::new(), VecDeque::<u8>::new());
     let (mut in_credit, mut out_credit) = (0.0f64, 0.0f64);
     let mut last = start;

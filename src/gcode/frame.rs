@@ -43,19 +43,29 @@ mod tests {
         assert_eq!(frame(0, "G0 X0"), "N0 G0 X0*97");
         assert_eq!(frame(1, "G28"), "N1 G28*18");
         assert_eq!(frame(49, "M105"), "N49 M105*26");
-        assert_eq!(frame(12, "G1 X1 Y-11 Z2 F12000"), "N12 G1 X1 Y-11 Z2 F12000*27");
+        assert_eq!(
+            frame(12, "G1 X1 Y-11 Z2 F12000"),
+            "N12 G1 X1 Y-11 Z2 F12000*27"
+        );
     }
 
     #[test]
     fn framed_len_matches() {
-        for (n, c) in [(0, "M110 N0"), (12345, "G1 X1 Y-11 Z2 F12000"), (-1, "M110")] {
+        for (n, c) in [
+            (0, "M110 N0"),
+            (12345, "G1 X1 Y-11 Z2 F12000"),
+            (-1, "M110"),
+        ] {
             assert_eq!(framed_len(n, c), frame(n, c).len());
         }
     }
 
     #[test]
     fn unframe_roundtrip_and_rejects_bad_checksum() {
-        assert_eq!(unframe("N12 G1 X1 Y-11 Z2 F12000*27"), Some((12, "G1 X1 Y-11 Z2 F12000")));
+        assert_eq!(
+            unframe("N12 G1 X1 Y-11 Z2 F12000*27"),
+            Some((12, "G1 X1 Y-11 Z2 F12000"))
+        );
         assert_eq!(unframe("N12 G1 X1 Y-11 Z2 F12000*28"), None);
         assert_eq!(unframe("G1 X1"), None);
     }

@@ -120,7 +120,11 @@ pub fn parse(raw: &str) -> Result<Option<GcodeLine>, ParseError> {
         None => (num_text.parse().ok(), None),
     };
     let number: u32 = number.ok_or_else(|| ParseError::NotACommand(s.to_string()))?;
-    let code = Code { letter, number, sub };
+    let code = Code {
+        letter,
+        number,
+        sub,
+    };
     let rest = &s[end..];
     if letter == 'M' && sub.is_none() && TEXT_ARG_M.contains(&number) {
         let t = rest.trim();
@@ -144,7 +148,9 @@ pub fn parse(raw: &str) -> Result<Option<GcodeLine>, ParseError> {
         }
         let start = i + 1;
         let mut j = start;
-        while j < rb.len() && !(rb[j] as char).is_ascii_alphabetic() && !(rb[j] as char).is_whitespace()
+        while j < rb.len()
+            && !(rb[j] as char).is_ascii_alphabetic()
+            && !(rb[j] as char).is_whitespace()
         {
             j += 1;
         }

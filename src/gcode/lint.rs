@@ -78,7 +78,10 @@ impl MachineLimits {
             ("machine.bed_z_mm", self.bed_z_mm),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(Error::spec(field, format!("must be a positive number, got {v}")));
+                return Err(Error::spec(
+                    field,
+                    format!("must be a positive number, got {v}"),
+                ));
             }
         }
         if self.baud == 0 {
@@ -153,12 +156,18 @@ impl LintReport {
         if self.problems.is_empty() {
             return Ok(self);
         }
-        let mut msg = format!("refused before sending, {} problem(s):", self.problems.len());
+        let mut msg = format!(
+            "refused before sending, {} problem(s):",
+            self.problems.len()
+        );
         for p in self.problems.iter().take(MAX_LISTED_PROBLEMS) {
             msg.push_str(&format!("\n  {p}"));
         }
         if self.problems.len() > MAX_LISTED_PROBLEMS {
-            msg.push_str(&format!("\n  … and {} more", self.problems.len() - MAX_LISTED_PROBLEMS));
+            msg.push_str(&format!(
+                "\n  … and {} more",
+                self.problems.len() - MAX_LISTED_PROBLEMS
+            ));
         }
         Err(Error::Parse {
             file: file.to_string(),
@@ -207,7 +216,9 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
             Err(e) => {
                 let m = match e {
                     ParseError::Control(b) => format!("control character {b:#04x}"),
-                    ParseError::NonAscii(_) => "non-ASCII character (Marlin reads bytes, not UTF-8)".into(),
+                    ParseError::NonAscii(_) => {
+                        "non-ASCII character (Marlin reads bytes, not UTF-8)".into()
+                    }
                     e => e.to_string(),
                 };
                 report.problems.push(problem(m));
@@ -276,12 +287,14 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
         });
     }
     if cr > 0 {
-        report.fixes.push(format!("{cr} CRLF line ending(s) read as LF"));
-    }
-    if renumbered > 0 {
         report
             .fixes
-            .push(format!("{renumbered} line(s) had their own N/checksum; renumbered"));
+            .push(format!("{cr} CRLF line ending(s) read as LF"));
+    }
+    if renumbered > 0 {
+        report.fixes.push(format!(
+            "{renumbered} line(s) had their own N/checksum; renumbered"
+        ));
     }
     if rewritten > 0 {
         report.fixes.push(format!(
@@ -323,18 +336,23 @@ mod tests {
         assert_eq!(lines, vec![2, 3, 5, 6, 7]);
         assert!(r.problems[1].message.contains("400"));
         let err = r.into_result("x.gcode").unwrap_err().to_string();
-        assert!(err.starts_with("x.gcode: refused before sending, 5 problem(s):"), "{err}");
+        assert!(
+            err.starts_with("x.gcode: refused before sending, 5 problem(s):"),
+            "{err}"
+        );
         assert!(err.contains("line 2: "));
     }
 
     #[test]
     fn limits_from_profile() {
-        let toml = "[printer]\nname='x'\n[machine]\nmax_hotend_c = 300\nbed_x_mm = 250\nextra = 1\n";
+        let toml =
+            "[printer]\nname='x'\n[machine]\nmax_hotend_c = 300\nbed_x_mm = 250\nextra = 1\n";
         let l = MachineLimits::from_profile_toml(toml, "p.toml").unwrap();
         assert_eq!(l.max_hotend_c, 300.0);
         assert_eq!(l.bed_x_mm, 250.0);
         assert_eq!(l.max_bed_c, 110.0);
-        let e = MachineLimits::from_profile_toml("[machine]\nmax_bed_c = -1\n", "p.toml").unwrap_err();
+        let e =
+            MachineLimits::from_profile_toml("[machine]\nmax_bed_c = -1\n", "p.toml").unwrap_err();
         assert!(e.to_string().contains("machine.max_bed_c"), "{e}");
     }
 }

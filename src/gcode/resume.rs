@@ -47,15 +47,28 @@ pub fn preamble(job: &Job, index: usize) -> Vec<String> {
     let [x, y, z, e] = s.logical_mm;
     out.push(format!("G92 Z{}", num(z)));
     out.push("G91".into());
-    out.push(format!("G1 Z{} F{}", num(RESUME_LIFT_MM), num(RESUME_Z_FEED_MM_MIN)));
+    out.push(format!(
+        "G1 Z{} F{}",
+        num(RESUME_LIFT_MM),
+        num(RESUME_Z_FEED_MM_MIN)
+    ));
     out.push("G90".into());
     out.push("G28 X Y".into());
-    out.push(format!("G1 X{} Y{} F{}", num(x), num(y), num(RESUME_TRAVEL_FEED_MM_MIN)));
+    out.push(format!(
+        "G1 X{} Y{} F{}",
+        num(x),
+        num(y),
+        num(RESUME_TRAVEL_FEED_MM_MIN)
+    ));
     out.push(format!("G1 Z{} F{}", num(z), num(RESUME_Z_FEED_MM_MIN)));
     out.push(if s.absolute_xyz { "G90" } else { "G91" }.into());
     out.push(if s.absolute_e { "M82" } else { "M83" }.into());
     out.push(format!("G92 E{}", num(e)));
-    out.push(if s.fan > 0 { format!("M106 S{}", s.fan) } else { "M107".into() });
+    out.push(if s.fan > 0 {
+        format!("M106 S{}", s.fan)
+    } else {
+        "M107".into()
+    });
     out.push(format!("G1 F{}", num(s.feedrate_mm_min)));
     out
 }
@@ -73,9 +86,22 @@ mod tests {
         assert_eq!(
             p,
             vec![
-                "M140 S60", "M104 S205", "M190 S60", "M109 S205", "G92 Z0.2", "G91", "G1 Z2 F600",
-                "G90", "G28 X Y", "G1 X10 Y20 F3000", "G1 Z0.2 F600", "G90", "M83", "G92 E1.5",
-                "M106 S200", "G1 F1800",
+                "M140 S60",
+                "M104 S205",
+                "M190 S60",
+                "M109 S205",
+                "G92 Z0.2",
+                "G91",
+                "G1 Z2 F600",
+                "G90",
+                "G28 X Y",
+                "G1 X10 Y20 F3000",
+                "G1 Z0.2 F600",
+                "G90",
+                "M83",
+                "G92 E1.5",
+                "M106 S200",
+                "G1 F1800",
             ]
         );
     }

@@ -68,7 +68,11 @@ impl MachineState {
             let before = self.logical_mm;
             for (i, a) in AXES.iter().enumerate() {
                 if let Some(v) = l.get(*a) {
-                    let abs = if i == 3 { self.absolute_e } else { self.absolute_xyz };
+                    let abs = if i == 3 {
+                        self.absolute_e
+                    } else {
+                        self.absolute_xyz
+                    };
                     self.logical_mm[i] = if abs { v } else { self.logical_mm[i] + v };
                 }
             }
@@ -77,7 +81,11 @@ impl MachineState {
             let dist = if xyz > 0.0 { xyz } else { d[3].abs() };
             eff.duration_s = dist / (self.feedrate_mm_min / 60.0);
             if AXES[..3].iter().any(|a| l.has(*a)) {
-                eff.moved_to_mm = Some([self.physical_mm(0), self.physical_mm(1), self.physical_mm(2)]);
+                eff.moved_to_mm = Some([
+                    self.physical_mm(0),
+                    self.physical_mm(1),
+                    self.physical_mm(2),
+                ]);
             }
         } else if c.is('G', 4) {
             eff.duration_s = l.get('S').unwrap_or(0.0) + l.get('P').unwrap_or(0.0) / 1000.0;
@@ -142,14 +150,26 @@ mod tests {
 
     #[test]
     fn modes_and_offsets() {
-        let s = run(&["G28", "G1 X10 Y20 Z0.2 F3000", "G91", "G1 X5 Z1", "G90", "M83", "G1 E2", "G1 E3"]);
+        let s = run(&[
+            "G28",
+            "G1 X10 Y20 Z0.2 F3000",
+            "G91",
+            "G1 X5 Z1",
+            "G90",
+            "M83",
+            "G1 E2",
+            "G1 E3",
+        ]);
         assert_eq!(s.logical_mm, [15.0, 20.0, 1.2, 5.0]);
         assert!(!s.absolute_e && s.absolute_xyz);
         let s = run(&["G1 X10", "G92 X0", "G1 X5"]);
         assert_eq!(s.logical_mm[0], 5.0);
         assert_eq!(s.physical_mm(0), 15.0);
         let s = run(&["M104 S205", "M190 S60", "M106 S128", "G1 F600"]);
-        assert_eq!((s.hotend_target_c, s.bed_target_c, s.fan), (205.0, 60.0, 128));
+        assert_eq!(
+            (s.hotend_target_c, s.bed_target_c, s.fan),
+            (205.0, 60.0, 128)
+        );
         assert_eq!(s.feedrate_mm_min, 600.0);
     }
 

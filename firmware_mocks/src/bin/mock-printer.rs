@@ -4,7 +4,8 @@
 use firmware_mocks::{Fault, LinkConfig, MockConfig, MockPrinter};
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: mock-printer [--advanced-ok] [--baud N] [--time-scale S] [--rx-buffer BYTES]
+const USAGE: &str =
+    "usage: mock-printer [--advanced-ok] [--baud N] [--time-scale S] [--rx-buffer BYTES]
   [--queue N] [--no-ok-after-resend] [--seed N]
   [--corrupt-in RATE] [--corrupt-out RATE] [--drop-ok RATE] [--duplicate-resend RATE]
   [--silence RATE:SECONDS] [--reset-rate RATE]
@@ -12,8 +13,12 @@ const USAGE: &str = "usage: mock-printer [--advanced-ok] [--baud N] [--time-scal
                                  silence=SECONDS | reset | thermal-runaway";
 
 fn parse_fault(s: &str) -> Result<(i64, Fault), String> {
-    let (line, f) = s.split_once(':').ok_or(format!("--at {s}: expected LINE:FAULT"))?;
-    let line: i64 = line.parse().map_err(|_| format!("--at {s}: bad line number"))?;
+    let (line, f) = s
+        .split_once(':')
+        .ok_or(format!("--at {s}: expected LINE:FAULT"))?;
+    let line: i64 = line
+        .parse()
+        .map_err(|_| format!("--at {s}: bad line number"))?;
     let fault = match f {
         "corrupt-in" => Fault::CorruptIn,
         "corrupt-out" => Fault::CorruptOut,
@@ -35,7 +40,10 @@ fn parse(args: &[String]) -> Result<(MockConfig, LinkConfig), String> {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut val = || it.next().cloned().ok_or(format!("{a}: missing value"));
-        let num = |v: String| v.parse::<f64>().map_err(|_| format!("{a}: `{v}` is not a number"));
+        let num = |v: String| {
+            v.parse::<f64>()
+                .map_err(|_| format!("{a}: `{v}` is not a number"))
+        };
         match a.as_str() {
             "--advanced-ok" => cfg.advanced_ok = true,
             "--no-ok-after-resend" => cfg.ok_after_resend = false,
@@ -51,7 +59,9 @@ fn parse(args: &[String]) -> Result<(MockConfig, LinkConfig), String> {
             "--reset-rate" => cfg.faults.reset_rate = num(val()?)?,
             "--silence" => {
                 let v = val()?;
-                let (r, s) = v.split_once(':').ok_or("--silence: expected RATE:SECONDS")?;
+                let (r, s) = v
+                    .split_once(':')
+                    .ok_or("--silence: expected RATE:SECONDS")?;
                 cfg.faults.silence_rate = num(r.into())?;
                 cfg.faults.silence_s = num(s.into())?;
             }
@@ -80,7 +90,10 @@ fn main() -> ExitCode {
         }
     };
     println!("{}", printer.path().display());
-    eprintln!("mock-printer: listening on {} (Ctrl-C to stop)", printer.path().display());
+    eprintln!(
+        "mock-printer: listening on {} (Ctrl-C to stop)",
+        printer.path().display()
+    );
     loop {
         std::thread::sleep(std::time::Duration::from_secs(3600));
     }
