@@ -264,6 +264,7 @@ pub struct Protocol {
     last_b: Option<u32>,
     capabilities: Vec<(String, bool)>,
     firmware: String,
+    identified: bool,
     awaiting_block_ok: bool,
     last_was_resend: Option<usize>,
     error_last_line: Option<i64>,
@@ -372,6 +373,7 @@ impl Protocol {
             last_b: None,
             capabilities: Vec::new(),
             firmware: String::new(),
+            identified: false,
             awaiting_block_ok: false,
             last_was_resend: None,
             error_last_line: None,
@@ -504,8 +506,10 @@ impl Protocol {
             self.temps = t;
             self.events.push(Event::Temps(t));
         } else if let Some(f) = l.strip_prefix("FIRMWARE_NAME:") {
+            self.identified = true;
             self.firmware = f.split(" SOURCE_CODE_URL").next().unwrap_or(f).to_string();
         } else if let Some(c) = l.strip_prefix("Cap:") {
+            self.identified = true;
             if let Some((name, v)) = c.rsplit_once(':') {
                 self.capabilities.push((name.to_string(), v.trim() == "1"));
             }
@@ -517,7 +521,11 @@ impl Protocol {
 
     fn on_start(&mut self, now: f64) {
         match self.phase {
-            Phase::Connecting | Phase::Identifying => {
+            // A banner while connecting is the boot that opening the port
+            // caused (or one left in a buffer): the M110 retry timer covers
+            // an M110 lost during the boot.
+            Phase::Connecting => {}
+            Phase::Identifying => {
                 // The board (re)booted while connecting: start over.
                 self.stream.truncate(1);
                 self.next_n = 0;
@@ -578,6 +586,10 @@ impl Protocol {
                 if let Some(n) = done.last().and_then(|t| t.n) {
                     self.confirm_below(n + 1, now);
                 }
+                if self.phase == Phase::Identifying && done.iter().any(|t| t.n == Some(1)) {
+                    // M115 got no identifiable answer; carry on without capabilities.
+                    self.confirm_below(2, now);
+                }
                 self.after_ack(now);
                 return;
             }
@@ -615,6 +627,8 @@ impl Protocol {
                 if self.awaiting_block_ok {
                     // The `ok` that closes an error block.
                     self.awaiting_block_ok = false;
+                } else if self.phase == Phase::Identifying && !self.identified {
+                    // A late `ok` for a repeated M110: M115's own comes after FIRMWARE_NAME.
                 } else if self.advanced_ok {
                     // With ADVANCED_OK numbered lines are answered `ok N..`; `ok P.. B..`
                     // answers an unnumbered command (M108), a bare `ok` closes an error.

@@ -5,6 +5,8 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod send;
+
 #[derive(Parser)]
 #[command(
     name = "shellprint",
@@ -17,7 +19,12 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Stream a G-code file to a Marlin printer over serial (or `--port mock`).
+    Send(send::SendArgs),
+    /// List serial ports.
+    Ports,
+}
 
 /// Exit codes, as documented in the README.
 pub mod exit {
@@ -37,7 +44,10 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result: anyhow::Result<ExitCode> = match cli.command {};
+    let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Send(args) => send::run(args),
+        Command::Ports => send::ports(),
+    };
     match result {
         Ok(code) => code,
         Err(e) => {
