@@ -76,7 +76,8 @@ impl Timeouts {
             heat_s: self.heat_s / f,
             drain_s: self.drain_s / f,
             max_pokes: self.max_pokes,
-            connect_retry_s: self.connect_retry_s / f,
+            // The board's boot after a DTR reset runs in real time.
+            connect_retry_s: self.connect_retry_s,
             connect_attempts: self.connect_attempts,
         }
     }
@@ -912,6 +913,9 @@ impl Protocol {
         }
         let front = self.numbered_inflight().next()?;
         let silence = self.last_rx_s.max(self.last_poke_s).max(front.sent_s) + t.link_s;
+        if self.last_rx_s < self.last_poke_s {
+            return Some(silence);
+        }
         let ok = (self.last_ack_s.max(front.sent_s) + front.allowance_s)
             .max(self.last_poke_s + front.allowance_s);
         Some(silence.min(ok))
@@ -962,8 +966,13 @@ impl Protocol {
             self.poke(now);
             return;
         }
+        // The ok timer pokes again only if the printer said something since the
+        // last poke: a silent printer is the link timer's business.
         let waiting_since = self.last_ack_s.max(front.sent_s);
-        if now >= waiting_since + front.allowance_s && now >= self.last_poke_s + front.allowance_s {
+        if now >= waiting_since + front.allowance_s
+            && now >= self.last_poke_s + front.allowance_s
+            && self.last_rx_s >= self.last_poke_s
+        {
             self.ok_pokes += 1;
             if self.ok_pokes > t.max_pokes {
                 self.outcome = Some(Outcome::Dead(format!(
