@@ -671,7 +671,7 @@ impl Marlin {
     }
 
     fn send_ok(&mut self, n: Option<i64>) {
-        if self.drop_next_ok || (n.is_some() && self.rng.chance(self.cfg.faults.drop_ok_rate)) {
+        if self.drop_next_ok {
             self.drop_next_ok = false;
             self.stats.injected_dropped_oks += 1;
             return;
