@@ -209,8 +209,10 @@ fn minutes_of_m109_do_not_trip_the_watchdog() {
         ]
         .map(String::from)
         .to_vec();
-        let mut opts = ProtocolOptions::default();
-        opts.timeouts = Timeouts::default().scaled(scale);
+        let opts = ProtocolOptions {
+            timeouts: Timeouts::default().scaled(scale),
+            ..ProtocolOptions::default()
+        };
         let (outcome, stats) = send_lines(&mock, lines.clone(), opts, Control::default());
         assert_eq!(outcome, Outcome::Done);
         assert_eq!(stats.timeouts, 0, "{stats:?}");

@@ -786,10 +786,8 @@ impl Marlin {
             let text = String::from_utf8_lossy(&l).into_owned();
             let is_m110 = text.contains("M110");
             let mut npos = 0usize;
-            if is_m110 {
-                if let Some(p) = text.get(4..).and_then(|t| t.find('N')) {
-                    npos = p + 4;
-                }
+            if let Some(p) = text.get(4..).and_then(|t| t.find('N')).filter(|_| is_m110) {
+                npos = p + 4;
             }
             let gcode_n = strtol(&l[npos + 1..]);
             if gcode_n != self.last_n + 1 && !is_m110 {
@@ -898,10 +896,8 @@ impl Marlin {
         let busy_from_now = self.now_s + KEEPALIVE_INTERVAL_S;
         match code.as_str() {
             "G0" | "G1" | "G2" | "G3" => {
-                if let Some(f) = word(cmd, 'F') {
-                    if f > 0.0 {
-                        self.feed_mm_min = f;
-                    }
+                if let Some(f) = word(cmd, 'F').filter(|f| *f > 0.0) {
+                    self.feed_mm_min = f;
                 }
                 let before = self.pos_mm;
                 for (i, a) in ['X', 'Y', 'Z', 'E'].iter().enumerate() {

@@ -497,9 +497,8 @@ impl Protocol {
             }
         } else if let Some(e) = l.strip_prefix("Error:") {
             self.on_error(e.trim());
-        } else if l.starts_with("echo:busy:") {
-            self.events
-                .push(Event::Busy(l["echo:busy:".len()..].trim().to_string()));
+        } else if let Some(b) = l.strip_prefix("echo:busy:") {
+            self.events.push(Event::Busy(b.trim().to_string()));
         } else if let Some(t) = (l.starts_with("T:") || l.contains(" T:") || l.starts_with("B:"))
             .then(|| parse_temps(l))
             .flatten()
@@ -549,7 +548,11 @@ impl Protocol {
     /// Job line index to resume from after a reset: the first unconfirmed job
     /// line, backed off by the moves the planner may have held.
     pub fn resume_index(&self) -> usize {
-        let upto = self.confirmed_below.min(self.stream.len());
+        // Lines queued but not yet answered may not have run.
+        let unanswered = self.numbered_inflight().filter_map(|t| t.n).min();
+        let upto = unanswered
+            .map_or(self.confirmed_below, |u| u.min(self.confirmed_below))
+            .min(self.stream.len());
         let mut first = self.stream[upto..]
             .iter()
             .find_map(|l| match l.origin {
@@ -721,9 +724,14 @@ impl Protocol {
         // The printer is the authority on what it has (an `ok N` may have been garbled).
         self.confirmed_below = self.confirmed_below.min(k);
         self.confirm_below(k, now);
-        // Lines below k are in; the request answers the oldest numbered transmission left.
-        self.inflight.retain(|t| t.n.is_none_or(|n| n >= k));
-        if let Some(i) = self.inflight.iter().position(|t| t.n.is_some()) {
+        // Lines below k were taken into the queue and get their own `ok` when they
+        // run (an error is reported on reading, before queued lines finish). The
+        // request answers the oldest transmission of a line the printer lacks.
+        if let Some(i) = self
+            .inflight
+            .iter()
+            .position(|t| t.n.is_some_and(|n| n >= k))
+        {
             self.inflight.remove(i);
         }
         if self.numbered_inflight().any(|t| t.n == Some(k)) {
@@ -853,10 +861,13 @@ impl Protocol {
                 }
                 return None;
             }
-            if quiet && !self.stream.is_empty() {
-                // The last line's ok was settled by a poke, not confirmed: send it
-                // again; the printer either takes it or says it has it.
-                self.next_n = self.stream.len() - 1;
+            if quiet {
+                // The last line's `ok` was settled by a poke, not confirmed. A new
+                // numbered M400 settles it: the printer asks for whatever it lacks,
+                // and the M400's own `ok` confirms everything before it.
+                let t = self.opts.timeouts.clone();
+                self.stream
+                    .push(stream_line("M400".into(), Origin::Extra, &t));
             } else {
                 return None;
             }
@@ -1094,21 +1105,31 @@ mod tests {
 
     #[test]
     fn last_line_is_confirmed_before_done() {
-        let mut p = connected(&["G1 X1"], ProtocolOptions::default());
-        let line = tx(&mut p, 0.0);
-        p.on_tick(10.0);
-        assert_eq!(tx(&mut p, 10.0), "M105\n");
-        p.on_line("ok T:20.00 /0.00 B:20.00 /0.00 @:0 B@:0", 10.1);
-        // Not confirmed: sent again; the printer says it has it.
-        assert_eq!(tx(&mut p, 10.1), line);
-        p.on_line(
-            "Error:Line Number is not Last Line Number+1, Last Line: 2",
-            10.2,
-        );
-        p.on_line("Resend: 3", 10.2);
-        p.on_line("ok", 10.2);
-        assert_eq!(tx(&mut p, 10.2), "");
-        assert_eq!(p.outcome(), Some(&Outcome::Done));
+        for lost in [false, true] {
+            let mut p = connected(&["G1 X1"], ProtocolOptions::default());
+            let line = tx(&mut p, 0.0);
+            p.on_tick(10.0);
+            assert_eq!(tx(&mut p, 10.0), "M105\n");
+            p.on_line("ok T:20.00 /0.00 B:20.00 /0.00 @:0 B@:0", 10.1);
+            // Not confirmed: a numbered M400 settles it.
+            let m400 = format!("{}\n", frame(3, "M400"));
+            assert_eq!(tx(&mut p, 10.1), m400);
+            if lost {
+                // The printer never had line 2.
+                p.on_line(
+                    "Error:Line Number is not Last Line Number+1, Last Line: 1",
+                    10.2,
+                );
+                p.on_line("Resend: 2", 10.2);
+                p.on_line("ok", 10.2);
+                assert_eq!(tx(&mut p, 10.2), line);
+                p.on_line("ok", 10.3);
+                assert_eq!(tx(&mut p, 10.3), m400);
+            }
+            p.on_line("ok", 10.4);
+            assert_eq!(tx(&mut p, 10.4), "");
+            assert_eq!(p.outcome(), Some(&Outcome::Done));
+        }
     }
 
     #[test]
@@ -1203,6 +1224,14 @@ mod tests {
                 )
             })
             .collect();
+        simulate_job(lines, cfg, opts)
+    }
+
+    fn simulate_job(
+        lines: Vec<(String, Origin)>,
+        cfg: MockConfig,
+        opts: ProtocolOptions,
+    ) -> (Protocol, Marlin) {
         let mut p = Protocol::new(lines, opts);
         let mut m = Marlin::new(cfg);
         let mut t = 0.0;
@@ -1290,6 +1319,50 @@ mod tests {
             );
             assert_eq!(p.outcome(), Some(&Outcome::Done), "advanced_ok {adv}");
             assert_exactly_once(&m, 1500);
+        }
+    }
+
+    /// Regression: an error reported while the queue holds a heat-up used to
+    /// drop the queued lines from the in-flight list, and the watchdog then
+    /// declared the heating printer dead.
+    #[test]
+    fn simulated_heat_up_with_noise_and_advanced_ok() {
+        let mut text = vec![
+            "M140 S60",
+            "M104 S205",
+            "G28",
+            "M190 S60",
+            "M109 S205",
+            "G92 E0",
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
+        text.extend((0..200).map(|i| format!("G1 X{} Y{} E0.05 F3000", 20 + i % 50, 20 + i % 30)));
+        for seed in 1..=12 {
+            let job: Vec<(String, Origin)> = text
+                .iter()
+                .enumerate()
+                .map(|(i, l)| (l.clone(), Origin::Job(i)))
+                .collect();
+            let cfg = MockConfig {
+                advanced_ok: true,
+                faults: FaultPlan {
+                    corrupt_in_rate: 0.05,
+                    ..FaultPlan::default()
+                },
+                seed,
+                ..MockConfig::default()
+            };
+            let (p, m) = simulate_job(job, cfg, ProtocolOptions::default());
+            assert_eq!(p.outcome(), Some(&Outcome::Done), "seed {seed}");
+            let ran: Vec<&str> = m
+                .record()
+                .iter()
+                .filter(|e| e.n.is_some_and(|n| n >= 3))
+                .map(|e| e.command.as_str())
+                .collect();
+            assert_eq!(ran, text, "seed {seed}");
         }
     }
 }

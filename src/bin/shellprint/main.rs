@@ -21,7 +21,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Stream a G-code file to a Marlin printer over serial (or `--port mock`).
-    Send(send::SendArgs),
+    Send(Box<send::SendArgs>),
     /// List serial ports.
     Ports,
 }
@@ -45,7 +45,7 @@ fn main() -> ExitCode {
         }
     };
     let result: anyhow::Result<ExitCode> = match cli.command {
-        Command::Send(args) => send::run(args),
+        Command::Send(args) => send::run(*args),
         Command::Ports => send::ports(),
     };
     match result {
