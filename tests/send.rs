@@ -483,3 +483,61 @@ fn lint_refuses_long_lines_and_hot_temperatures_before_sending() {
         assert_eq!(code, 0, "{out}");
     });
 }
+
+#[test]
+fn ctrl_c_to_the_binary_cancels_safely() {
+    bounded(30, || {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("heat.gcode");
+        std::fs::write(&f, "M109 S250\nG28\nG1 X50 F3000\n").unwrap();
+        let mock = start_mock(MockConfig::default(), 1.0);
+        let port = mock.path().display().to_string();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_shellprint"))
+            .args(["send", &f.display().to_string(), "--port", &port])
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let t0 = Instant::now();
+        while !mock.record().iter().any(|e| e.command == "M109 S250") {
+            assert!(t0.elapsed() < Duration::from_secs(10), "M109 never arrived");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let kill = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let t1 = Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if t1.elapsed() > Duration::from_secs(15) {
+                let _ = child.kill();
+                panic!("no exit after Ctrl-C");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(status.code(), Some(1), "{err}");
+        assert!(err.contains("cancelled: heaters and fan off"), "{err}");
+        let cmds = numbered_commands(&mock.record());
+        assert_eq!(
+            after_handshake(&cmds),
+            [
+                "M109 S250",
+                "M104 S0",
+                "M140 S0",
+                "M107",
+                "G91",
+                "G1 Z10 F600",
+                "G90",
+                "G1 X0 Y220 F3000",
+                "M84"
+            ]
+        );
+    });
+}
