@@ -77,7 +77,7 @@ fn run(lines: usize, advanced_ok: bool, baud: Option<u32>) -> (f64, u64, f64) {
 
 fn main() {
     let n_fast = 50_000;
-    let n_baud = 5_000;
+    let n_baud = 3_000;
     println!(
         "machine: {} cores",
         std::thread::available_parallelism().map_or(0, |n| n.get())

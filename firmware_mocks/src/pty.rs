@@ -145,17 +145,29 @@ impl Drop for MockPrinter {
     }
 }
 
-/// Moves bytes from `wire` at `bps` bytes per second given `credit`.
-fn metered(wire: &mut VecDeque<u8>, credit: &mut f64, bps: Option<f64>, dt_s: f64) -> usize {
+/// How many bytes of `wire` may move after `dt_s` at `bps` bytes per second.
+/// The byte clock only runs while bytes wait: when they arrive on an idle
+/// wire (`was_empty`), the credit starts from zero.
+fn metered(
+    wire: &VecDeque<u8>,
+    credit: &mut f64,
+    bps: Option<f64>,
+    dt_s: f64,
+    was_empty: bool,
+) -> usize {
     match bps {
         None => wire.len(),
         Some(r) => {
-            *credit += dt_s * r;
-            if wire.is_empty() {
-                *credit = credit.min(1.0);
+            if was_empty {
+                *credit = 0.0;
+            } else {
+                *credit += dt_s * r;
             }
             let n = (*credit as usize).min(wire.len());
             *credit -= n as f64;
+            if wire.len() == n {
+                *credit = credit.min(1.0);
+            }
             n
         }
     }
@@ -196,6 +208,7 @@ fn run(master: OwnedFd, fw: Arc<Mutex<Marlin>>, stop: Arc<AtomicBool>, link: Lin
         };
         // SAFETY: one valid pollfd, a valid timespec, no signal mask.
         unsafe { libc::ppoll(&mut pfd, 1, &ts, std::ptr::null()) };
+        let in_was_empty = wire_in.is_empty();
         loop {
             // SAFETY: reading into our own buffer from our own fd.
             let r = unsafe { libc::read(fd, buf.as_mut_ptr().cast(), buf.len()) };
@@ -206,18 +219,20 @@ fn run(master: OwnedFd, fw: Arc<Mutex<Marlin>>, stop: Arc<AtomicBool>, link: Lin
         }
         let now = Instant::now();
         let dt = now.duration_since(last).as_secs_f64();
+        let out_was_empty;
         last = now;
-        let n_in = metered(&mut wire_in, &mut in_credit, bps, dt);
+        let n_in = metered(&wire_in, &mut in_credit, bps, dt, in_was_empty);
         {
             let mut m = fw.lock().unwrap_or_else(|e| e.into_inner());
             for b in wire_in.drain(..n_in) {
                 m.receive_byte(b);
             }
             m.advance(now.duration_since(start).as_secs_f64() * scale);
+            out_was_empty = wire_out.is_empty();
             wire_out.extend(m.take_output());
             next_event_s = m.next_event_s();
         }
-        let n_out = metered(&mut wire_out, &mut out_credit, bps, dt);
+        let n_out = metered(&wire_out, &mut out_credit, bps, dt, out_was_empty);
         if n_out > 0 {
             let chunk: Vec<u8> = wire_out.iter().take(n_out).copied().collect();
             // SAFETY: writing our own buffer to our own fd.
