@@ -15,13 +15,13 @@ const OBSERVE_EVERY_S: f64 = 0.1;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SendError {
-    #[error("{port}: {source}")]
+    #[error("serial port {port}")]
     Port {
         port: String,
         #[source]
         source: serialport::Error,
     },
-    #[error("{port}: {source}")]
+    #[error("serial port {port}")]
     Io {
         port: String,
         #[source]
