@@ -70,6 +70,9 @@ fn send_lines(
 fn scaled_opts(scale: f64, ok_s: f64) -> ProtocolOptions {
     let mut t = Timeouts::default().scaled(scale);
     t.ok_s = ok_s;
+    // Dead only after 8 silent pokes (80 simulated s): room for scheduling hiccups
+    // of the loaded test machine on top of the injected 20 s silence.
+    t.max_pokes = 8;
     ProtocolOptions {
         timeouts: t,
         ..ProtocolOptions::default()

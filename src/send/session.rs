@@ -1,7 +1,7 @@
 //! Driving the protocol over a serial port (or a pseudo-terminal).
 
 use super::protocol::{Outcome, Protocol};
-use std::io::{Read, Write};
+use std::io::Read;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
@@ -168,7 +168,7 @@ pub fn run_session(
             }
         }
         if !batch.is_empty() {
-            if let Err(e) = port.write_all(&batch).and_then(|_| port.flush()) {
+            if let Err(e) = write_patiently(&mut *port, &batch, control) {
                 break Err(io_err(e));
             }
         }
@@ -202,6 +202,37 @@ pub fn run_session(
     };
     observe(protocol, clock());
     finish(stop, reader, result)
+}
+
+/// Writes everything, waiting out a full output buffer (the port's timeout
+/// makes a blocked write return); gives up only on a real error, or when the
+/// operator insists (second Ctrl-C) and the bytes are not the M112 itself.
+fn write_patiently(
+    port: &mut dyn serialport::SerialPort,
+    mut bytes: &[u8],
+    control: &Control,
+) -> std::io::Result<()> {
+    let start_interrupts = control.interrupts.load(Ordering::SeqCst);
+    while !bytes.is_empty() {
+        match port.write(bytes) {
+            Ok(0) => return Err(std::io::Error::other("port accepts no more bytes")),
+            Ok(n) => bytes = &bytes[n..],
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::TimedOut
+                        | std::io::ErrorKind::Interrupted
+                        | std::io::ErrorKind::WouldBlock
+                ) =>
+            {
+                if control.interrupts.load(Ordering::SeqCst) > start_interrupts.max(1) {
+                    return Err(std::io::Error::other("write abandoned by the operator"));
+                }
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    port.flush()
 }
 
 fn finish(
