@@ -164,6 +164,9 @@ struct StreamLine {
 #[derive(Debug, Clone)]
 struct Tx {
     n: Option<usize>,
+    /// Sent before a rewind past it: rejected or flushed by the printer. Kept
+    /// to attribute its error reply, but no longer counted as in flight.
+    stale: bool,
     poke: bool,
     is_m105: bool,
     bytes: usize,
@@ -261,8 +264,6 @@ pub struct Protocol {
     inflight: VecDeque<Tx>,
     phase: Phase,
     advanced_ok: bool,
-    max_b_seen: Option<u32>,
-    last_b: Option<u32>,
     capabilities: Vec<(String, bool)>,
     firmware: String,
     identified: bool,
@@ -370,8 +371,6 @@ impl Protocol {
             inflight: VecDeque::new(),
             phase: Phase::Connecting,
             advanced_ok: false,
-            max_b_seen: None,
-            last_b: None,
             capabilities: Vec::new(),
             firmware: String::new(),
             identified: false,
@@ -452,8 +451,9 @@ impl Protocol {
             })
     }
 
+    /// Numbered transmissions the printer may still act on.
     fn numbered_inflight(&self) -> impl Iterator<Item = &Tx> {
-        self.inflight.iter().filter(|t| t.n.is_some())
+        self.inflight.iter().filter(|t| t.n.is_some() && !t.stale)
     }
 
     fn confirm_below(&mut self, k: usize, now: f64) {
@@ -599,21 +599,18 @@ impl Protocol {
             }
         }
         let n = word_u32(rest, 'N').map(|v| v as usize);
-        if let Some(b) = word_u32(rest, 'B') {
-            self.last_b = Some(b);
-            // Queue slots are learnt while idle, during the handshake: a garbled
-            // digit later must not open the flood gates.
-            if matches!(self.phase, Phase::Connecting | Phase::Identifying) {
-                self.max_b_seen = Some(self.max_b_seen.map_or(b, |m| m.max(b)));
-            }
-            if self.phase == Phase::Connecting && n == Some(0) {
-                self.advanced_ok = true;
-            }
+        if self.phase == Phase::Connecting && n == Some(0) && word_u32(rest, 'B').is_some() {
+            self.advanced_ok = true;
         }
         match n {
             Some(n) => {
                 // ADVANCED_OK: line n and everything sent before it are in.
-                if let Some(i) = self.inflight.iter().position(|t| t.n == Some(n)) {
+                let hit = self
+                    .inflight
+                    .iter()
+                    .position(|t| t.n == Some(n) && !t.stale)
+                    .or_else(|| self.inflight.iter().position(|t| t.n == Some(n)));
+                if let Some(i) = hit {
                     let mut j = 0;
                     self.inflight.retain(|t| {
                         let keep = j > i || t.n.is_none();
@@ -739,6 +736,12 @@ impl Protocol {
             self.stats.resends_collapsed += 1;
             return;
         }
+        // Everything still out from before the rewind was rejected or flushed.
+        for t in self.inflight.iter_mut() {
+            if t.n.is_some_and(|n| n >= k) {
+                t.stale = true;
+            }
+        }
         self.next_n = k;
         self.last_ack_s = now;
     }
@@ -811,10 +814,13 @@ impl Protocol {
         }
         // Lines reach the queue only as the firmware reads its receive buffer, and
         // a burst can arrive faster than that: count every unanswered byte as
-        // sitting in the receive buffer. `B` (free queue slots) bounds the count.
-        let slots = self.max_b_seen.unwrap_or(1).max(1) as usize;
-        let _ = slots;
-        let waiting: usize = self.inflight.iter().map(|t| t.bytes).sum();
+        // sitting in the receive buffer.
+        let waiting: usize = self
+            .inflight
+            .iter()
+            .filter(|t| !t.stale)
+            .map(|t| t.bytes)
+            .sum();
         numbered.is_empty() || waiting + bytes + RX_MARGIN_BYTES <= self.opts.rx_buffer_bytes
     }
 
@@ -824,6 +830,7 @@ impl Protocol {
             if r.as_slice() == b"M108\n" {
                 self.inflight.push_back(Tx {
                     n: None,
+                    stale: false,
                     poke: false,
                     is_m105: false,
                     bytes: r.len(),
@@ -842,6 +849,7 @@ impl Protocol {
             let b = b"M105\n".to_vec();
             self.inflight.push_back(Tx {
                 n: None,
+                stale: false,
                 poke: true,
                 is_m105: true,
                 bytes: b.len(),
@@ -894,6 +902,7 @@ impl Protocol {
         }
         self.inflight.push_back(Tx {
             n: Some(n),
+            stale: false,
             poke: false,
             is_m105: line.is_m105,
             bytes: framed.len(),
@@ -1301,6 +1310,9 @@ mod tests {
     #[test]
     fn simulated_noisy_link_advanced_ok() {
         let (p, m) = simulate(3000, noisy(true, true), ProtocolOptions::default());
+        // Lost `ok`s are covered by later `ok N`, and rewinds do not stall on
+        // flushed lines: only the injected silence needs pokes (simulated time).
+        assert!(p.stats().timeouts <= 3, "{:?}", p.stats());
         assert_eq!(p.outcome(), Some(&Outcome::Done));
         assert_exactly_once(&m, 3000);
         assert_eq!(m.stats().rx_overflow_bytes, 0);
