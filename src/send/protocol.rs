@@ -139,6 +139,9 @@ pub const RX_MARGIN_BYTES: usize = 8;
 /// A resume point backs off this many moves: Marlin's planner
 /// (BLOCK_BUFFER_SIZE 16) may hold acknowledged moves that never ran.
 pub const PLANNER_BACKOFF_MOVES: usize = 16;
+/// How long lines sent before a rewind may still be on their way to the
+/// printer's receive buffer (wire time, not scaled), s.
+pub const STALE_GRACE_S: f64 = 0.05;
 /// Implausible resend requests in a row before giving up.
 pub const MAX_IMPLAUSIBLE_IN_A_ROW: u32 = 20;
 
@@ -164,9 +167,12 @@ struct StreamLine {
 #[derive(Debug, Clone)]
 struct Tx {
     n: Option<usize>,
-    /// Sent before a rewind past it: rejected or flushed by the printer. Kept
-    /// to attribute its error reply, but no longer counted as in flight.
+    /// Sent before a rewind past it (when): rejected or flushed by the printer.
+    /// Kept to attribute its error reply, but no longer in flight; its bytes
+    /// count against the receive buffer for `STALE_GRACE_S` more, in case they
+    /// are still on the wire.
     stale: bool,
+    stale_since_s: f64,
     poke: bool,
     is_m105: bool,
     bytes: usize,
@@ -738,8 +744,9 @@ impl Protocol {
         }
         // Everything still out from before the rewind was rejected or flushed.
         for t in self.inflight.iter_mut() {
-            if t.n.is_some_and(|n| n >= k) {
+            if t.n.is_some_and(|n| n >= k) && !t.stale {
                 t.stale = true;
+                t.stale_since_s = now;
             }
         }
         self.next_n = k;
@@ -801,7 +808,7 @@ impl Protocol {
 
     // ----- sending ---------------------------------------------------------
 
-    fn credit_allows(&self, bytes: usize) -> bool {
+    fn credit_allows(&self, bytes: usize, now: f64) -> bool {
         let numbered: Vec<&Tx> = self.numbered_inflight().collect();
         let multi = self.advanced_ok
             && self.opts.use_advanced_ok
@@ -818,7 +825,7 @@ impl Protocol {
         let waiting: usize = self
             .inflight
             .iter()
-            .filter(|t| !t.stale)
+            .filter(|t| !t.stale || now < t.stale_since_s + STALE_GRACE_S)
             .map(|t| t.bytes)
             .sum();
         numbered.is_empty() || waiting + bytes + RX_MARGIN_BYTES <= self.opts.rx_buffer_bytes
@@ -831,6 +838,7 @@ impl Protocol {
                 self.inflight.push_back(Tx {
                     n: None,
                     stale: false,
+                    stale_since_s: 0.0,
                     poke: false,
                     is_m105: false,
                     bytes: r.len(),
@@ -850,6 +858,7 @@ impl Protocol {
             self.inflight.push_back(Tx {
                 n: None,
                 stale: false,
+                stale_since_s: 0.0,
                 poke: true,
                 is_m105: true,
                 bytes: b.len(),
@@ -893,7 +902,7 @@ impl Protocol {
         }
         let mut framed = frame(self.next_n as i64, &line.text).into_bytes();
         framed.push(b'\n');
-        if !self.credit_allows(framed.len()) {
+        if !self.credit_allows(framed.len(), now) {
             return None;
         }
         let n = self.next_n;
@@ -903,6 +912,7 @@ impl Protocol {
         self.inflight.push_back(Tx {
             n: Some(n),
             stale: false,
+            stale_since_s: 0.0,
             poke: false,
             is_m105: line.is_m105,
             bytes: framed.len(),
