@@ -544,3 +544,28 @@ fn ctrl_c_to_the_binary_cancels_safely() {
         );
     });
 }
+
+#[test]
+fn thermal_runaway_stops_the_job_as_fatal() {
+    bounded(30, || {
+        let mock = start_mock(
+            MockConfig {
+                faults: FaultPlan {
+                    at_line: vec![(13, Fault::ThermalRunaway)],
+                    ..FaultPlan::default()
+                },
+                ..MockConfig::default()
+            },
+            100.0,
+        );
+        let lines = job_lines(50);
+        let (outcome, _) = send_lines(&mock, lines, scaled_opts(100.0, 0.1), Control::default());
+        assert_eq!(
+            outcome,
+            Outcome::Fatal("Thermal Runaway, system stopped! Heater_ID: 0".into())
+        );
+        // Line 13 (job line 10) never ran, nor anything after it.
+        let ran = numbered_commands(&mock.record());
+        assert_eq!(after_handshake(&ran), &job_lines(10)[..]);
+    });
+}

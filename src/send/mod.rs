@@ -77,3 +77,41 @@ pub fn report(stats: &Stats, elapsed_s: f64) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gcode::lint::lint;
+
+    #[test]
+    fn job_stream_resumes_with_a_preamble() {
+        let text =
+            "M104 S200\nG28\n;LAYER:1\nG1 Z0.2 F600\nG1 X5 E1\n;LAYER:2\nG1 Z0.4\nG1 X6 E1\n";
+        let job = lint(text, &MachineLimits::default()).job;
+        let whole = job_stream(&job, 0);
+        assert_eq!(whole.len(), 6);
+        assert_eq!(whole[0], ("M104 S200".to_string(), Origin::Job(0)));
+        let from = job.index_of_layer(2).unwrap();
+        assert_eq!(from, 4);
+        let s = job_stream(&job, from);
+        let pre = resume::preamble(&job, from);
+        assert_eq!(s.len(), pre.len() + 2);
+        assert!(s[..pre.len()].iter().all(|(_, o)| *o == Origin::Extra));
+        assert_eq!(s[pre.len()], ("G1 Z0.4".to_string(), Origin::Job(4)));
+        assert_eq!(job.index_of_file_line(7), Some(4));
+    }
+
+    #[test]
+    fn report_gives_advice_when_resends_are_many() {
+        let mut st = Stats {
+            lines_sent: 1000,
+            lines_resent: 10,
+            ..Stats::default()
+        };
+        assert!(!report(&st, 1.0).contains("advice"));
+        st.lines_resent = 80;
+        let r = report(&st, 1.0);
+        assert!(r.contains("resend ratio 8.00%"), "{r}");
+        assert!(r.contains("advice: many lines had to be resent"), "{r}");
+    }
+}

@@ -47,6 +47,10 @@ pub struct Timeouts {
     /// How often the connecting `M110` is repeated.
     pub connect_retry_s: f64,
     pub connect_attempts: u32,
+    /// After opening the port, how long to wait for the `start` banner before
+    /// the first M110 (a board reset by DTR is in its bootloader meanwhile, and
+    /// bytes sent then are lost or, worse, read by the bootloader).
+    pub boot_wait_s: f64,
 }
 
 impl Default for Timeouts {
@@ -61,6 +65,7 @@ impl Default for Timeouts {
             max_pokes: 5,
             connect_retry_s: 2.0,
             connect_attempts: 10,
+            boot_wait_s: 2.0,
         }
     }
 }
@@ -79,6 +84,7 @@ impl Timeouts {
             // The board's boot after a DTR reset runs in real time.
             connect_retry_s: self.connect_retry_s,
             connect_attempts: self.connect_attempts,
+            boot_wait_s: self.boot_wait_s,
         }
     }
 
@@ -286,6 +292,7 @@ pub struct Protocol {
     raw: VecDeque<Vec<u8>>,
     connect_sent_s: Option<f64>,
     connect_attempts: u32,
+    heard_printer: bool,
     paused: bool,
     temps: Temps,
     events: Vec<Event>,
@@ -393,6 +400,7 @@ impl Protocol {
             raw: VecDeque::new(),
             connect_sent_s: None,
             connect_attempts: 0,
+            heard_printer: false,
             paused: false,
             temps: Temps::default(),
             events: Vec::new(),
@@ -482,6 +490,7 @@ impl Protocol {
     /// Handles one received line (without its newline).
     pub fn on_line(&mut self, raw: &str, now: f64) {
         self.last_rx_s = now;
+        self.heard_printer = true;
         self.silence_pokes = 0;
         self.stats.lines_received += 1;
         if self.outcome.is_some() {
@@ -897,6 +906,9 @@ impl Protocol {
             if self.numbered_inflight().next().is_some() {
                 return None;
             }
+            if !self.heard_printer && now < self.opts.timeouts.boot_wait_s {
+                return None;
+            }
             self.connect_sent_s = Some(now);
             self.connect_attempts += 1;
         }
@@ -939,7 +951,10 @@ impl Protocol {
         }
         let t = &self.opts.timeouts;
         if self.phase == Phase::Connecting {
-            return self.connect_sent_s.map(|s| s + t.connect_retry_s);
+            return Some(
+                self.connect_sent_s
+                    .map_or(t.boot_wait_s, |s| s + t.connect_retry_s),
+            );
         }
         let front = self.numbered_inflight().next()?;
         let silence = self.last_rx_s.max(self.last_poke_s).max(front.sent_s) + t.link_s;
@@ -1040,6 +1055,9 @@ mod tests {
 
     fn connected(lines: &[&str], opts: ProtocolOptions) -> Protocol {
         let mut p = Protocol::new(job(lines), opts);
+        // Nothing before the board has booted (or the boot wait is over).
+        assert_eq!(tx(&mut p, 0.0), "");
+        p.on_line("start", 0.0);
         assert_eq!(tx(&mut p, 0.0), "N0 M110 N0*125\n");
         p.on_line("ok", 0.0);
         assert_eq!(tx(&mut p, 0.0), format!("{}\n", frame(1, "M115")));
@@ -1066,7 +1084,10 @@ mod tests {
     #[test]
     fn autoreport_asked_when_capable() {
         let mut p = Protocol::new(job(&["G28"]), ProtocolOptions::default());
-        tx(&mut p, 0.0);
+        // No banner: the first M110 goes after the boot wait.
+        assert_eq!(tx(&mut p, 1.9), "");
+        assert_eq!(p.next_deadline(), Some(2.0));
+        assert_eq!(tx(&mut p, 2.0), "N0 M110 N0*125\n");
         p.on_line("ok", 0.0);
         tx(&mut p, 0.0);
         p.on_line("Cap:AUTOREPORT_TEMP:1", 0.0);
@@ -1205,6 +1226,7 @@ mod tests {
         let lines: Vec<String> = (0..40).map(|i| format!("G1 X{i} Y{i}")).collect();
         let refs: Vec<&str> = lines.iter().map(|s| s.as_str()).collect();
         let mut p = Protocol::new(job(&refs), ProtocolOptions::default());
+        p.on_line("start", 0.0);
         tx(&mut p, 0.0);
         p.on_line("ok N0 P15 B3", 0.0);
         assert!(p.advanced_ok());
