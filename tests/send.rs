@@ -569,3 +569,33 @@ fn thermal_runaway_stops_the_job_as_fatal() {
         assert_eq!(after_handshake(&ran), &job_lines(10)[..]);
     });
 }
+
+#[test]
+fn firmware_without_ok_after_resend_is_learnt() {
+    bounded(60, || {
+        let scale = 200.0;
+        let mock = start_mock(
+            MockConfig {
+                ok_after_resend: false,
+                faults: FaultPlan {
+                    corrupt_in_rate: 0.02,
+                    drop_ok_rate: 0.01,
+                    ..FaultPlan::default()
+                },
+                seed: 3,
+                ..MockConfig::default()
+            },
+            scale,
+        );
+        let lines = job_lines(10_000);
+        let (outcome, stats) = send_lines(
+            &mock,
+            lines.clone(),
+            scaled_opts(scale, 0.003),
+            Control::default(),
+        );
+        assert_eq!(outcome, Outcome::Done);
+        assert_job_ran_once_in_order(&mock, &lines);
+        assert!(stats.resend_requests > 100, "{stats:?}");
+    });
+}

@@ -1216,13 +1216,23 @@ mod tests {
         });
         let out = run(&mut m, &frame(1, "M400"), 0.0);
         assert!(out.starts_with("Error:"), "{out}");
-        assert!(out.ends_with(", Last Line: 0\nResend: 1\nResend: 1\nok\n"), "{out}");
+        assert!(
+            out.ends_with(", Last Line: 0\nResend: 1\nResend: 1\nok\n"),
+            "{out}"
+        );
         // The fault fires once: the resent line is taken.
         assert_eq!(run(&mut m, &frame(1, "M400"), 0.0), "ok\n");
         assert_eq!(run(&mut m, &frame(2, "M400"), 0.0), "");
         assert_eq!(m.record().last().unwrap().n, Some(2));
         // Silent for 5 s from line 3: nothing read or answered until then.
-        assert_eq!(run(&mut m, &format!("{}{}", frame(3, "M400"), frame(4, "M400")), 4.9), "");
+        assert_eq!(
+            run(
+                &mut m,
+                &format!("{}{}", frame(3, "M400"), frame(4, "M400")),
+                4.9
+            ),
+            ""
+        );
         assert_eq!(run(&mut m, "", 5.1), "ok\nok\n");
         let out = run(&mut m, &frame(5, "M400"), 6.0);
         assert!(out.starts_with("start\n"), "{out}");

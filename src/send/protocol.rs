@@ -118,8 +118,9 @@ pub struct ProtocolOptions {
     pub use_advanced_ok: bool,
     /// Upper bound on numbered lines in flight with ADVANCED_OK.
     pub max_in_flight: usize,
-    /// Whether the firmware sends `ok` after `Resend:` (Marlin 2 does).
-    pub ok_after_resend: bool,
+    /// Whether the firmware sends `ok` after `Resend:` (Marlin 2 does, some
+    /// firmwares do not); `None` learns it from the first resend requests.
+    pub ok_after_resend: Option<bool>,
     /// Resend requests older than this many lines are refused.
     pub window_lines: usize,
     /// Auto-report interval asked with M155 when the printer can, s.
@@ -133,7 +134,7 @@ impl Default for ProtocolOptions {
             rx_buffer_bytes: 128,
             use_advanced_ok: true,
             max_in_flight: 32,
-            ok_after_resend: true,
+            ok_after_resend: None,
             window_lines: 1024,
             temp_report_s: Some(2),
         }
@@ -148,6 +149,10 @@ pub const PLANNER_BACKOFF_MOVES: usize = 16;
 /// How long lines sent before a rewind may still be on their way to the
 /// printer's receive buffer (wire time, not scaled), s.
 pub const STALE_GRACE_S: f64 = 0.05;
+/// How long a retransmission waits for the `ok` closing the error block when
+/// the firmware has not yet shown whether it sends one (link latency, not
+/// scaled), s. Two misses in a row teach that it does not.
+pub const BLOCK_OK_WAIT_S: f64 = 0.02;
 /// Implausible resend requests in a row before giving up.
 pub const MAX_IMPLAUSIBLE_IN_A_ROW: u32 = 20;
 
@@ -280,6 +285,11 @@ pub struct Protocol {
     firmware: String,
     identified: bool,
     awaiting_block_ok: bool,
+    /// With plain `ok`s, the retransmission waits this long for the `ok` that
+    /// closes the error block, so the two are never confused.
+    hold_resend_until_s: f64,
+    ok_after_resend: Option<bool>,
+    block_ok_misses: u32,
     last_was_resend: Option<usize>,
     error_last_line: Option<i64>,
     implausible_in_a_row: u32,
@@ -366,6 +376,7 @@ impl Protocol {
     /// A session that will send `job` (canonical command texts with their origin).
     pub fn new(job: Vec<(String, Origin)>, opts: ProtocolOptions) -> Protocol {
         let t = opts.timeouts.clone();
+        let ok_after_resend = opts.ok_after_resend;
         let job_len = job
             .iter()
             .filter(|(_, o)| matches!(o, Origin::Job(_)))
@@ -388,6 +399,9 @@ impl Protocol {
             firmware: String::new(),
             identified: false,
             awaiting_block_ok: false,
+            hold_resend_until_s: f64::NEG_INFINITY,
+            ok_after_resend,
+            block_ok_misses: 0,
             last_was_resend: None,
             error_last_line: None,
             implausible_in_a_row: 0,
@@ -643,6 +657,11 @@ impl Protocol {
                 if self.awaiting_block_ok {
                     // The `ok` that closes an error block.
                     self.awaiting_block_ok = false;
+                    self.hold_resend_until_s = f64::NEG_INFINITY;
+                    if self.opts.ok_after_resend.is_none() {
+                        self.ok_after_resend = Some(true);
+                    }
+                    self.block_ok_misses = 0;
                 } else if self.phase == Phase::Identifying && !self.identified {
                     // A late `ok` for a repeated M110: M115's own comes after FIRMWARE_NAME.
                 } else if self.advanced_ok {
@@ -706,8 +725,11 @@ impl Protocol {
             self.stats.resends_collapsed += 1;
             return;
         }
-        if self.opts.ok_after_resend {
+        if self.ok_after_resend != Some(false) {
             self.awaiting_block_ok = true;
+            if !self.advanced_ok {
+                self.hold_resend_until_s = now + BLOCK_OK_WAIT_S;
+            }
         }
         let last_line = self.error_last_line.take();
         let highest = self.highest_sent.map_or(0, |h| h + 1);
@@ -898,6 +920,20 @@ impl Protocol {
                 return None;
             }
         }
+        if self.awaiting_block_ok && !self.advanced_ok {
+            if now < self.hold_resend_until_s {
+                return None;
+            }
+            if self.hold_resend_until_s.is_finite() {
+                // No `ok` after the resend request.
+                self.hold_resend_until_s = f64::NEG_INFINITY;
+                self.awaiting_block_ok = false;
+                self.block_ok_misses += 1;
+                if self.opts.ok_after_resend.is_none() && self.block_ok_misses >= 2 {
+                    self.ok_after_resend = Some(false);
+                }
+            }
+        }
         let line = &self.stream[self.next_n];
         if self.paused && matches!(line.origin, Origin::Job(_)) {
             return None;
@@ -955,6 +991,9 @@ impl Protocol {
                 self.connect_sent_s
                     .map_or(t.boot_wait_s, |s| s + t.connect_retry_s),
             );
+        }
+        if self.awaiting_block_ok && self.hold_resend_until_s.is_finite() {
+            return Some(self.hold_resend_until_s);
         }
         let front = self.numbered_inflight().next()?;
         let silence = self.last_rx_s.max(self.last_poke_s).max(front.sent_s) + t.link_s;
@@ -1109,6 +1148,28 @@ mod tests {
         p.on_line("ok", 0.2);
         assert_eq!(tx(&mut p, 0.2), format!("{}\n", frame(3, "G1 X2")));
         assert_eq!(p.stats().lines_resent, 1);
+    }
+
+    #[test]
+    fn retransmission_waits_for_the_block_ok_or_learns_there_is_none() {
+        let mut p = connected(&["G1 X1", "G1 X2", "G1 X3"], ProtocolOptions::default());
+        let first = tx(&mut p, 0.0);
+        for round in 0..3 {
+            let t = 1.0 + round as f64;
+            p.on_line("Error:checksum mismatch, Last Line: 1", t);
+            p.on_line("Resend: 2", t);
+            if round < 2 {
+                // Not yet known: hold the retransmission for the closing `ok`.
+                assert_eq!(tx(&mut p, t), "");
+                assert_eq!(p.next_deadline(), Some(t + BLOCK_OK_WAIT_S));
+            }
+            // None comes (this firmware sends none): sent after the wait.
+            assert_eq!(tx(&mut p, t + BLOCK_OK_WAIT_S), first);
+        }
+        assert_eq!(p.ok_after_resend, Some(false));
+        // Its own `ok` is then not swallowed.
+        p.on_line("ok", 5.0);
+        assert_eq!(tx(&mut p, 5.0), format!("{}\n", frame(3, "G1 X2")));
     }
 
     #[test]
@@ -1353,15 +1414,12 @@ mod tests {
     #[test]
     fn simulated_firmware_without_ok_after_resend() {
         for adv in [false, true] {
-            let (p, m) = simulate(
-                1500,
-                noisy(adv, false),
-                ProtocolOptions {
-                    ok_after_resend: false,
-                    ..ProtocolOptions::default()
-                },
-            );
+            // Learnt, not told.
+            let (p, m) = simulate(1500, noisy(adv, false), ProtocolOptions::default());
             assert_eq!(p.outcome(), Some(&Outcome::Done), "advanced_ok {adv}");
+            if !adv {
+                assert_eq!(p.ok_after_resend, Some(false));
+            }
             assert_exactly_once(&m, 1500);
         }
     }
