@@ -153,6 +153,8 @@ pub const STALE_GRACE_S: f64 = 0.05;
 /// the firmware has not yet shown whether it sends one (link latency, not
 /// scaled), s. Two misses in a row teach that it does not.
 pub const BLOCK_OK_WAIT_S: f64 = 0.02;
+/// Events kept for the operator between two `take_events`.
+pub const MAX_QUEUED_EVENTS: usize = 1000;
 /// Implausible resend requests in a row before giving up.
 pub const MAX_IMPLAUSIBLE_IN_A_ROW: u32 = 20;
 
@@ -493,6 +495,14 @@ impl Protocol {
         }
     }
 
+    /// Queues an event for the operator; the oldest go when nobody collects them.
+    fn event(&mut self, e: Event) {
+        if self.events.len() >= MAX_QUEUED_EVENTS {
+            self.events.remove(0);
+        }
+        self.events.push(e);
+    }
+
     fn pop_where(&mut self, now: f64, f: impl Fn(&Tx) -> bool) -> Option<Tx> {
         let i = self.inflight.iter().position(f)?;
         self.last_ack_s = now;
@@ -527,13 +537,13 @@ impl Protocol {
         } else if let Some(e) = l.strip_prefix("Error:") {
             self.on_error(e.trim());
         } else if let Some(b) = l.strip_prefix("echo:busy:") {
-            self.events.push(Event::Busy(b.trim().to_string()));
+            self.event(Event::Busy(b.trim().to_string()));
         } else if let Some(t) = (l.starts_with("T:") || l.contains(" T:") || l.starts_with("B:"))
             .then(|| parse_temps(l))
             .flatten()
         {
             self.temps = t;
-            self.events.push(Event::Temps(t));
+            self.event(Event::Temps(t));
         } else if let Some(f) = l.strip_prefix("FIRMWARE_NAME:") {
             self.identified = true;
             self.firmware = f.split(" SOURCE_CODE_URL").next().unwrap_or(f).to_string();
@@ -544,7 +554,7 @@ impl Protocol {
             }
         } else if l == "wait" {
         } else {
-            self.events.push(Event::Message(l.to_string()));
+            self.event(Event::Message(l.to_string()));
         }
     }
 
@@ -609,7 +619,7 @@ impl Protocol {
         if rest.contains("T:") {
             if let Some(t) = parse_temps(rest) {
                 self.temps = t;
-                self.events.push(Event::Temps(t));
+                self.event(Event::Temps(t));
             }
             // Answer to the oldest M105: everything sent before it is done.
             if let Some(i) = self.inflight.iter().position(|t| t.is_m105) {
@@ -698,7 +708,7 @@ impl Protocol {
             }
             let job = std::mem::take(&mut self.pending_job);
             self.stream.extend(job);
-            self.events.push(Event::Connected {
+            self.event(Event::Connected {
                 advanced_ok: self.advanced_ok,
                 firmware: self.firmware.clone(),
             });
@@ -795,7 +805,7 @@ impl Protocol {
             return;
         }
         self.stats.printer_errors += 1;
-        self.events.push(Event::PrinterError(e.to_string()));
+        self.event(Event::PrinterError(e.to_string()));
     }
 
     // ----- operator --------------------------------------------------------
