@@ -252,3 +252,65 @@ mod tests {
         assert!(parse("G0 X1").unwrap().unwrap().is_move());
     }
 }
+
+#[cfg(test)]
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn arb_line() -> impl Strategy<Value = GcodeLine> {
+        let code = (
+            prop_oneof![Just('G'), Just('M'), Just('T')],
+            0u32..1000,
+            proptest::option::of(0u32..10),
+        )
+            .prop_filter("free-text commands", |(l, n, s)| {
+                !(*l == 'M' && s.is_none() && TEXT_ARG_M.contains(n))
+            })
+            .prop_map(|(letter, number, sub)| Code {
+                letter,
+                number,
+                sub,
+            });
+        let word = (
+            proptest::sample::select(vec!['X', 'Y', 'Z', 'E', 'F', 'S', 'P', 'R', 'I', 'J']),
+            proptest::option::of(prop_oneof![
+                -1e6f64..1e6,
+                (-100_000i64..100_000).prop_map(|v| v as f64 / 1000.0)
+            ]),
+        )
+            .prop_map(|(letter, value)| Word { letter, value });
+        (code, proptest::collection::vec(word, 0..6)).prop_map(|(code, words)| GcodeLine {
+            code,
+            words,
+            text: None,
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn display_then_parse_is_identity(l in arb_line()) {
+            let text = l.to_string();
+            prop_assert_eq!(parse(&text), Ok(Some(l)));
+        }
+
+        #[test]
+        fn any_single_byte_change_breaks_the_checksum(
+            n in 0i64..1_000_000,
+            cmd in "[ -)+-~]{1,60}",
+            pos in 0usize..1000,
+            byte in 0x20u8..0x7f,
+        ) {
+            let cmd = cmd.trim();
+            prop_assume!(!cmd.is_empty());
+            let framed = crate::gcode::frame::frame(n, cmd);
+            prop_assert_eq!(crate::gcode::frame::unframe(&framed), Some((n, cmd)));
+            let mut bytes = framed.clone().into_bytes();
+            let i = pos % bytes.len();
+            prop_assume!(bytes[i] != byte);
+            bytes[i] = byte;
+            let changed = String::from_utf8(bytes).unwrap();
+            prop_assert_ne!(crate::gcode::frame::unframe(&changed), Some((n, cmd)));
+        }
+    }
+}
