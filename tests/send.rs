@@ -599,3 +599,19 @@ fn firmware_without_ok_after_resend_is_learnt() {
         assert!(stats.resend_requests > 100, "{stats:?}");
     });
 }
+
+#[test]
+fn ports_are_opened_exclusively() {
+    bounded(10, || {
+        let mock = start_mock(MockConfig::default(), 1.0);
+        let path = mock.path().display().to_string();
+        let first = send::open_port(&path, 115_200).expect("first open");
+        let second = send::open_port(&path, 115_200);
+        assert!(second.is_err(), "a second sender could open the port");
+        drop(first);
+        assert!(
+            send::open_port(&path, 115_200).is_ok(),
+            "free again after close"
+        );
+    });
+}
