@@ -38,6 +38,7 @@ fn run(lines: usize, advanced_ok: bool, baud: Option<u32>) -> (f64, u64, f64) {
         LinkConfig {
             baud,
             time_scale: INSTANT,
+            ..LinkConfig::default()
         },
     )
     .expect("pty");

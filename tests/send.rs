@@ -35,6 +35,7 @@ fn start_mock(cfg: MockConfig, time_scale: f64) -> MockPrinter {
         LinkConfig {
             baud: None,
             time_scale,
+            ..LinkConfig::default()
         },
     )
     .expect("pseudo-terminal")
@@ -613,5 +614,38 @@ fn ports_are_opened_exclusively() {
             send::open_port(&path, 115_200).is_ok(),
             "free again after close"
         );
+    });
+}
+
+#[test]
+fn board_that_resets_on_open_is_waited_for() {
+    bounded(30, || {
+        // Like an Arduino: opening the port resets it; 1.5 s in the bootloader
+        // (bytes lost), then `start`.
+        let mock = MockPrinter::start(
+            MockConfig::default(),
+            LinkConfig {
+                reset_on_open_boot_s: Some(1.5),
+                ..LinkConfig::default()
+            },
+        )
+        .expect("pseudo-terminal");
+        let lines = job_lines(20);
+        let (outcome, stats) = send_lines(
+            &mock,
+            lines.clone(),
+            ProtocolOptions::default(),
+            Control::default(),
+        );
+        assert_eq!(outcome, Outcome::Done);
+        assert_job_ran_once_in_order(&mock, &lines);
+        let ms = mock.stats();
+        assert_eq!(ms.resets, 1, "{ms:?}");
+        // The sender waited for the banner: nothing was lost in the bootloader.
+        assert_eq!(ms.bytes_lost_booting, 0, "{ms:?}");
+        assert_eq!(stats.timeouts, 0, "{stats:?}");
+        let cmds = numbered_commands(&mock.record());
+        assert_eq!(cmds[0], "M110 N0");
+        assert_eq!(cmds[1], "M115");
     });
 }

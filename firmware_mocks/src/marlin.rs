@@ -158,6 +158,7 @@ pub struct MockStats {
     pub injected_silences: u64,
     pub resets: u64,
     pub kills: u64,
+    pub bytes_lost_booting: u64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -218,6 +219,8 @@ pub struct Marlin {
     drop_next_ok: bool,
     corrupt_next_reply: bool,
     dup_next_resend: bool,
+    booting_until_s: f64,
+    banner_pending: bool,
     drop_ok_for: Option<i64>,
     corrupt_reply_for: Option<i64>,
 }
@@ -306,6 +309,8 @@ impl Marlin {
             drop_next_ok: false,
             corrupt_next_reply: false,
             dup_next_resend: false,
+            booting_until_s: f64::NEG_INFINITY,
+            banner_pending: false,
             drop_ok_for: None,
             corrupt_reply_for: None,
         };
@@ -368,7 +373,31 @@ impl Marlin {
 
     /// The board resets: all state but the heaters' temperatures is lost.
     pub fn reset(&mut self) {
+        self.reset_with_boot(0.0);
+    }
+
+    /// A reset followed by `boot_s` simulated seconds in the bootloader, as after
+    /// a DTR toggle: bytes arriving meanwhile are lost, then the banner comes.
+    pub fn reset_with_boot(&mut self, boot_s: f64) {
+        self.clear_state();
+        self.booting_until_s = self.now_s + boot_s.max(0.0);
+        self.frozen_until_s = self.booting_until_s;
+        if boot_s > 0.0 {
+            self.banner_pending = true;
+        } else {
+            self.boot();
+        }
+    }
+
+    /// Whether the board is in its bootloader.
+    pub fn is_booting(&self) -> bool {
+        self.now_s < self.booting_until_s
+    }
+
+    fn clear_state(&mut self) {
         self.stats.resets += 1;
+        // Bytes not yet out of the UART are lost with the reset.
+        self.out.clear();
         self.rx.clear();
         self.line.clear();
         self.ep_line.clear();
@@ -393,7 +422,6 @@ impl Marlin {
         self.frozen_until_s = self.now_s;
         self.drop_next_ok = false;
         self.corrupt_next_reply = false;
-        self.boot();
     }
 
     fn kill(&mut self) {
@@ -413,6 +441,10 @@ impl Marlin {
     pub fn receive_byte(&mut self, b: u8) {
         self.stats.bytes_received += 1;
         if self.halted {
+            return;
+        }
+        if self.is_booting() {
+            self.stats.bytes_lost_booting += 1;
             return;
         }
         if self.cfg.emergency_parser {
@@ -527,6 +559,10 @@ impl Marlin {
                 }
                 let f = self.frozen_until_s;
                 self.set_now(f);
+            }
+            if self.banner_pending && !self.is_booting() {
+                self.banner_pending = false;
+                self.boot();
             }
             self.set_now(self.now_s);
             if self.step() {

@@ -26,6 +26,10 @@ pub struct LinkConfig {
     pub baud: Option<u32>,
     /// Simulated seconds per wall-clock second.
     pub time_scale: f64,
+    /// Reset the board whenever the port is opened, as DTR does to Arduino-style
+    /// boards, spending this many simulated seconds in the bootloader (bytes sent
+    /// meanwhile are lost) before the `start` banner.
+    pub reset_on_open_boot_s: Option<f64>,
 }
 
 impl Default for LinkConfig {
@@ -33,6 +37,7 @@ impl Default for LinkConfig {
         LinkConfig {
             baud: None,
             time_scale: 1.0,
+            reset_on_open_boot_s: None,
         }
     }
 }
@@ -95,6 +100,13 @@ impl MockPrinter {
     /// Starts the firmware on a new pseudo-terminal.
     pub fn start(cfg: MockConfig, link: LinkConfig) -> io::Result<MockPrinter> {
         let (master, slave, path) = open_pty()?;
+        // Without a slave fd of our own the master sees when the port is opened.
+        let slave = if link.reset_on_open_boot_s.is_some() {
+            drop(slave);
+            None
+        } else {
+            Some(slave)
+        };
         let fw = Arc::new(Mutex::new(Marlin::new(cfg)));
         let stop = Arc::new(AtomicBool::new(false));
         let (fw2, stop2) = (fw.clone(), stop.clone());
@@ -187,6 +199,8 @@ fn run(master: OwnedFd, fw: Arc<Mutex<Marlin>>, stop: Arc<AtomicBool>, link: Lin
     let mut last = start;
     let mut buf = vec![0u8; 4096];
     let mut next_event_s = f64::INFINITY;
+    let watch_open = link.reset_on_open_boot_s.is_some();
+    let mut host_open = !watch_open;
     while !stop.load(Ordering::SeqCst) {
         // Sleep until input, a due byte or the firmware's next event.
         let elapsed = last.duration_since(start).as_secs_f64();
@@ -208,6 +222,31 @@ fn run(master: OwnedFd, fw: Arc<Mutex<Marlin>>, stop: Arc<AtomicBool>, link: Lin
         };
         // SAFETY: one valid pollfd, a valid timespec, no signal mask.
         unsafe { libc::ppoll(&mut pfd, 1, &ts, std::ptr::null()) };
+        if watch_open {
+            let hup = pfd.revents & libc::POLLHUP != 0;
+            if hup {
+                if host_open {
+                    host_open = false;
+                    wire_in.clear();
+                    wire_out.clear();
+                }
+                // Nobody has the port open: the board idles, unheard.
+                std::thread::sleep(Duration::from_millis(1));
+                let now = Instant::now();
+                last = now;
+                let mut m = fw.lock().unwrap_or_else(|e| e.into_inner());
+                m.advance(now.duration_since(start).as_secs_f64() * scale);
+                m.take_output();
+                continue;
+            }
+            if !host_open {
+                host_open = true;
+                let boot_s = link.reset_on_open_boot_s.unwrap_or(0.0);
+                fw.lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .reset_with_boot(boot_s);
+            }
+        }
         let in_was_empty = wire_in.is_empty();
         loop {
             // SAFETY: reading into our own buffer from our own fd.

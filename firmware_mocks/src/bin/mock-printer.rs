@@ -49,6 +49,7 @@ fn parse(args: &[String]) -> Result<(MockConfig, LinkConfig), String> {
             "--no-ok-after-resend" => cfg.ok_after_resend = false,
             "--baud" => link.baud = Some(num(val()?)? as u32),
             "--time-scale" => link.time_scale = num(val()?)?,
+            "--reset-on-open" => link.reset_on_open_boot_s = Some(num(val()?)?),
             "--rx-buffer" => cfg.rx_buffer_bytes = num(val()?)?.max(2.0) as usize,
             "--queue" => cfg.queue_size = num(val()?)?.max(1.0) as usize,
             "--seed" => cfg.seed = num(val()?)? as u64,

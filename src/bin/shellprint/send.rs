@@ -9,6 +9,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::Ordering;
 
+/// Simulated time the mock spends in its bootloader after a DTR reset, s.
+const MOCK_BOOT_S: f64 = 1.5;
+
 #[derive(Args, Debug)]
 pub struct SendArgs {
     /// G-code file to print.
@@ -62,6 +65,9 @@ pub struct SendArgs {
     /// Mock printer: emulate the link at the baud rate (bytes per second = baud / 10).
     #[arg(long)]
     pub mock_emulate_baud: bool,
+    /// Mock printer: reset when the port is opened, like a DTR-reset Arduino board.
+    #[arg(long)]
+    pub mock_dtr_reset: bool,
 }
 
 fn limits(args: &SendArgs) -> anyhow::Result<MachineLimits> {
@@ -183,6 +189,7 @@ pub fn run(args: SendArgs) -> anyhow::Result<ExitCode> {
         let link = firmware_mocks::LinkConfig {
             baud: args.mock_emulate_baud.then_some(limits.baud),
             time_scale: args.mock_time_scale,
+            reset_on_open_boot_s: args.mock_dtr_reset.then_some(MOCK_BOOT_S),
         };
         let m =
             firmware_mocks::MockPrinter::start(cfg, link).context("starting the mock printer")?;
