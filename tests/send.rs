@@ -235,11 +235,14 @@ fn minutes_of_m109_do_not_trip_the_watchdog() {
 fn first_interrupt_cancels_safely_second_sends_m112() {
     bounded(30, || {
         // Cancel during a heat-up: M108 ends the wait, then the cancel sequence runs.
-        let mock = start_mock(MockConfig::default(), 1.0);
+        let mock = std::sync::Arc::new(start_mock(MockConfig::default(), 1.0));
         let control = Control::default();
-        let c = control.clone();
+        let (c, m) = (control.clone(), mock.clone());
         std::thread::spawn(move || {
-            std::thread::sleep(Duration::from_millis(300));
+            // Ctrl-C once the heat-up is running.
+            while !m.record().iter().any(|e| e.command == "M109 S250") {
+                std::thread::sleep(Duration::from_millis(10));
+            }
             c.interrupts.store(1, Ordering::SeqCst);
         });
         let lines = vec!["M109 S250".to_string(), "G1 X50 F3000".to_string()];
