@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 mod generate;
 mod presets;
+mod send;
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +26,10 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// List the shell presets (and other named profiles).
     Presets,
+    /// Stream a G-code file to a Marlin printer over serial (or `--port mock`).
+    Send(Box<send::SendArgs>),
+    /// List serial ports.
+    Ports,
 }
 
 /// Exit codes, as documented in the README.
@@ -45,9 +50,11 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result: anyhow::Result<ExitCode> = match &cli.command {
-        Command::Generate(args) => generate::run(args),
+    let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Generate(args) => generate::run(&args),
         Command::Presets => presets::run(),
+        Command::Send(args) => send::run(*args),
+        Command::Ports => send::ports(),
     };
     match result {
         Ok(code) => code,
