@@ -287,8 +287,8 @@ mod tests {
         let c = SplineAperture::from_points(&pts, false, "p").unwrap();
         let (s0, s1) = c.s_range();
         let (a, b) = (c.eval(s0, 0.0), c.eval(s1, 0.0));
-        // Normalised: centroid (1, 1/3), radius = |(1, 2/3)|.
-        let r = (1.0f64).hypot(2.0 / 3.0);
+        // Normalised: centroid (1, 1/3), largest radius |(1, 1/3)|.
+        let r = (1.0f64).hypot(1.0 / 3.0);
         assert!((a.x - (-1.0 / r)).abs() < 1e-12 && (a.y - (-1.0 / 3.0 / r)).abs() < 1e-12);
         assert!((b.x - (1.0 / r)).abs() < 1e-12);
     }

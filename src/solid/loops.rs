@@ -9,6 +9,8 @@ use glam::DVec3;
 /// A row takes an inner wall only if fewer than 1/this of its offset points
 /// collapse into corners: thinner cavities are slivers, left solid.
 const MAX_COLLAPSED_SHARE_INV: usize = 4;
+/// Smallest cavity cross-section, as a share of the loop's, given a wall.
+const MIN_CAVITY_AREA_SHARE: f64 = 0.05;
 /// Step in θ (radians) for the curvature across growth.
 const THETA_CURVATURE_STEP: f64 = 1e-3;
 
@@ -232,6 +234,17 @@ pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t
     if !inner.trimmed || inner.collapsed.len() * MAX_COLLAPSED_SHARE_INV >= m {
         return false;
     }
+    // The cavity's cross-section must keep the loop's orientation and a
+    // share of its area; a thin lens of an aperture inverts instead.
+    let plane = LoopPlane::of(&f.points);
+    let (outer_area, inner_area) = (
+        plane.signed_area(&f.points),
+        plane.signed_area(&inner.points),
+    );
+    if inner_area * outer_area <= 0.0 || inner_area.abs() < MIN_CAVITY_AREA_SHARE * outer_area.abs()
+    {
+        return false;
+    }
     let min_ratio = 1.0 - 1.0 / OFFSET_CURVATURE_MARGIN;
     let mut skip = vec![false; m];
     for &(j, c) in &inner.collapsed {
@@ -300,6 +313,20 @@ impl LoopPlane {
             u,
             v: normal.cross(u),
         }
+    }
+
+    /// Shoelace area of a loop projected on the plane.
+    pub fn signed_area(&self, loop_points: &[DVec3]) -> f64 {
+        let n = loop_points.len();
+        (0..n)
+            .map(|i| {
+                cross2(
+                    self.project(loop_points[i]),
+                    self.project(loop_points[(i + 1) % n]),
+                )
+            })
+            .sum::<f64>()
+            / 2.0
     }
 
     pub fn project(&self, q: DVec3) -> glam::DVec2 {

@@ -153,6 +153,12 @@ pub fn build_from_surfaces(
         mesh.flip();
     }
     compact(&mut mesh, &mut normals);
+    let volume = mesh.signed_volume();
+    if !(volume > 0.0) {
+        return Err(Error::Geometry(format!(
+            "model: the solid came out with volume {volume:.3} mm³; the aperture is too thin for a {thickness_mm} mm wall at this size"
+        )));
+    }
 
     let placement = placement_of(&mesh);
     mesh.positions.par_iter_mut().for_each(|p| *p += placement);
