@@ -6,7 +6,8 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 /// Calls `write` with a buffered writer on a temporary file beside `path` and
-/// renames it to `path` only if `write` succeeded and the data reached the disk.
+/// renames it to `path` only if `write` succeeded. (No fsync: the rename
+/// protects against failed runs, not power loss, as most build tools do.)
 pub fn write_atomic<F>(path: &Path, write: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
@@ -25,7 +26,6 @@ where
         write(&mut out).map_err(|e| Error::io(path, e))?;
         out.flush().map_err(|e| Error::io(path, e))?;
     }
-    tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
 }
