@@ -125,10 +125,28 @@ impl LoopFrame {
         let mut trimmed = true;
         if let Some(corners) = &self.corners {
             let plane = LoopPlane::of(&self.points);
+            let loop_sign = plane.signed_area(&self.points).signum();
             let ns = self.arc_len;
             let nc = m - ns;
             for (ci, c) in corners.iter().enumerate() {
                 let p = self.points[c.j];
+                // A reflex corner (the loop turns outward there): the offsets
+                // part instead of crossing, and the exact offset is the arc
+                // of radius t about the corner; its midpoint stands for it.
+                let chord_dir = plane.project(self.points[0]) - plane.project(self.points[ns - 1]);
+                let (t_in, t_out) = if ci == 0 {
+                    (chord_dir, plane.project(self.points[1]) - plane.project(p))
+                } else {
+                    (
+                        plane.project(p) - plane.project(self.points[ns - 2]),
+                        chord_dir,
+                    )
+                };
+                if cross2(t_in, t_out) * loop_sign < 0.0 {
+                    points[c.j] = p - t * (c.n_arc + c.n_chord).normalize_or_zero();
+                    normals[c.j] = -(c.n_arc + c.n_chord).normalize_or_zero();
+                    continue;
+                }
                 // Arc columns walking away from the corner, up to mid-arc.
                 let arc: Vec<usize> = if ci == 0 {
                     (1..ns / 2).collect()

@@ -312,12 +312,21 @@ impl Assembly<'_> {
     }
 }
 
-/// Adds the centroid of `ring` as a new vertex and returns its index.
+/// Adds the centroid of the closed polyline `ring` (weighted by length, so
+/// it does not depend on how densely the loop is sampled) as a new vertex
+/// and returns its index. Caps fan out from it.
 fn add_centroid(mesh: &mut Mesh, normals: &mut Vec<DVec3>, ring: impl Iterator<Item = u32>) -> u32 {
-    let (sum, n) = ring.fold((DVec3::ZERO, 0.0), |(s, n), k| {
-        (s + mesh.positions[k as usize], n + 1.0)
-    });
-    mesh.positions.push(sum / n);
+    let pts: Vec<DVec3> = ring.map(|k| mesh.positions[k as usize]).collect();
+    let n = pts.len();
+    let (mut sum, mut len) = (DVec3::ZERO, 0.0);
+    for i in 0..n {
+        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        let l = a.distance(b);
+        sum += 0.5 * (a + b) * l;
+        len += l;
+    }
+    let c = if len > 0.0 { sum / len } else { pts[0] };
+    mesh.positions.push(c);
     normals.push(DVec3::ZERO);
     (mesh.positions.len() - 1) as u32
 }

@@ -57,21 +57,10 @@ fn arc_panels(spec: &ShellSpec) -> usize {
     }
 }
 
-/// Open apertures with sharp chord corners, where the mesh's trimmed inner
-/// wall and the reference integral still disagree by more than 0.5% (a
-/// known limitation, in the README): they are held to 6% until resolved.
-const LOOSE_VOLUME: &[&str] = &[
-    "achatina",
-    "boat-ear-moon",
-    "conch",
-    "conus",
-    "epitonium",
-    "lyria",
-    "ostrich-foot",
-    "oxystele",
-    "tonna",
-    "turritella",
-];
+/// The one preset whose mesh and reference still differ by more than 0.5%
+/// (0.7%: its short chord's trimmed corners; see the README's known
+/// limitations). It is held to 1% until that is resolved.
+const KNOWN_VOLUME_GAP: &str = "boat-ear-moon";
 
 #[test]
 fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
@@ -103,8 +92,8 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
             100.0 * rel
         );
         eprintln!("{line}");
-        let bound = if LOOSE_VOLUME.contains(&name) {
-            0.06
+        let bound = if name == KNOWN_VOLUME_GAP {
+            0.01
         } else {
             0.005
         };

@@ -38,8 +38,11 @@ pub fn integrate(a: f64, b: f64, panels: usize, f: &(dyn Fn(f64) -> f64 + Sync))
 }
 
 /// The closed cross-section loops of the solid as functions of a loop
-/// parameter w: the arc over w ∈ [0, 1), the closing chord over [1, 2).
-/// Closed apertures use only w ∈ [0, 1). The inner loop is the exact
+/// parameter w: the arc over w ∈ [0, 1), a joint at the s-end corner over
+/// [1, 1.5), the closing chord over [1.5, 2.5), a joint at the s-start corner
+/// over [2.5, 3). Closed apertures use only w ∈ [0, 1). (The inner arc's
+/// trimmed ends leave the aperture plane along the 3-D normal, the chord's
+/// offset stays in it: the joints bridge that step, as the mesh does.) The inner loop is the exact
 /// inward offset: arc and chord offsets trimmed where they cross.
 pub struct Loops<'a> {
     pub outer: &'a dyn Surface,
@@ -50,17 +53,17 @@ pub struct Loops<'a> {
 }
 
 impl Loops<'_> {
-    pub fn w_end(&self) -> f64 {
-        if self.closed { 1.0 } else { 2.0 }
-    }
-
     pub fn outer_point(&self, w: f64, theta: f64) -> DVec3 {
         let (s0, s1) = self.outer.s_range();
         if w < 1.0 || self.closed {
             return self.outer.point(s0 + w * (s1 - s0), theta);
         }
         let (a, b) = (self.outer.point(s1, theta), self.outer.point(s0, theta));
-        a + (w - 1.0) * (b - a)
+        match w {
+            w if w < 1.5 => a,
+            w if w < 2.5 => a + (w - 1.5) * (b - a),
+            _ => b,
+        }
     }
 
     fn unit_normal(&self, s: f64, theta: f64) -> DVec3 {
@@ -88,23 +91,93 @@ impl Loops<'_> {
         (c, u, normal.cross(u))
     }
 
-    /// The trimmed inner loop at θ, as a function of w. The chord's wall is
-    /// offset in the aperture's plane, away from the lumen; where the arc's
-    /// offset crosses the chord's offset (seen in that plane) both are cut.
-    pub fn inner_loop(&self, theta: f64) -> impl Fn(f64) -> DVec3 + '_ {
+    /// The inner point joined to the outer point at w on the lip: the same
+    /// aperture (or chord) parameter, held at the trim point past it.
+    pub fn lip_partner(&self, theta: f64) -> impl Fn(f64) -> DVec3 + '_ {
+        let (s0, s1) = self.base.s_range();
+        let ((xa, la), (xb, lb)) = self.trim(theta);
+        let inner = self.inner_loop(theta);
+        move |w: f64| {
+            if self.closed {
+                return inner(w);
+            }
+            if w < 1.0 {
+                let s = (s0 + w * (s1 - s0)).clamp(xb, xa);
+                inner((s - xb) / (xa - xb) * (1.0 - 1e-12))
+            } else if (1.5..2.5).contains(&w) {
+                let l = (w - 1.5).clamp(la, lb);
+                inner(1.5 + (l - la) / (lb - la))
+            } else {
+                inner(w)
+            }
+        }
+    }
+
+    /// The chord's offset at θ: a + λ(b − a) − t n, n in the aperture's
+    /// plane, away from the lumen.
+    fn chord_offset_at(&self, theta: f64) -> impl Fn(f64) -> DVec3 + use<> {
         let (s0, s1) = self.base.s_range();
         let (a, b) = (self.base.point(s1, theta), self.base.point(s0, theta));
-        let (c, u, v) = self.plane(theta);
+        let (_, u, v) = self.plane(theta);
         let mut n_chord = u.cross(v).cross(b - a).normalize();
         let mid_arc = self.base.point(0.5 * (s0 + s1), theta);
         if n_chord.dot(mid_arc - 0.5 * (a + b)) > 0.0 {
             n_chord = -n_chord;
         }
         let t = self.t;
-        let chord_offset = move |l: f64| a + l * (b - a) - t * n_chord;
-        let ((xa, la), (xb, lb)) = if self.closed {
-            ((s1, 0.0), (s0, 1.0))
-        } else {
+        move |l: f64| a + l * (b - a) - t * n_chord
+    }
+
+    /// The trimmed inner loop at θ, as a function of w. The chord's wall is
+    /// offset in the aperture's plane, away from the lumen; where the arc's
+    /// offset crosses the chord's offset (seen in that plane) both are cut.
+    pub fn inner_loop(&self, theta: f64) -> impl Fn(f64) -> DVec3 + '_ {
+        let ((xa, la), (xb, lb)) = self.trim(theta);
+        let chord_offset = self.chord_offset_at(theta);
+        let (end_a, end_b) = (self.arc_offset(xa, theta), self.arc_offset(xb, theta));
+        let (s0, s1) = self.base.s_range();
+        // At a reflex corner (untrimmed) the joint passes through the point
+        // at distance t on the bisector of the two normals.
+        let joint_mid = |s_c: f64, end: DVec3, other: DVec3, trimmed: bool| {
+            if trimmed {
+                return 0.5 * (end + other);
+            }
+            let p = self.base.point(s_c, theta);
+            let n_arc = self.unit_normal(s_c, theta);
+            let n_chord = (p - other) / self.t;
+            p - self.t * (n_arc + n_chord).normalize()
+        };
+        let mid_a = joint_mid(s1, end_a, chord_offset(la), xa != s1);
+        let mid_b = joint_mid(s0, end_b, chord_offset(lb), xb != s0);
+        let seg = |a: DVec3, m: DVec3, b: DVec3, u: f64| {
+            if u < 0.5 {
+                a + 2.0 * u * (m - a)
+            } else {
+                m + (2.0 * u - 1.0) * (b - m)
+            }
+        };
+        move |w: f64| {
+            if w < 1.0 || self.closed {
+                return self.arc_offset(xb + w * (xa - xb), theta);
+            }
+            match w {
+                w if w < 1.5 => seg(end_a, mid_a, chord_offset(la), 2.0 * (w - 1.0)),
+                w if w < 2.5 => chord_offset(la + (w - 1.5) * (lb - la)),
+                w => seg(chord_offset(lb), mid_b, end_b, 2.0 * (w - 2.5)),
+            }
+        }
+    }
+
+    /// Trim points: (s, λ) of the crossing at the s-end corner and at the
+    /// s-start corner.
+    pub fn trim(&self, theta: f64) -> ((f64, f64), (f64, f64)) {
+        let (s0, s1) = self.base.s_range();
+        let (c, u, v) = self.plane(theta);
+        let chord_offset = self.chord_offset_at(theta);
+        if self.closed {
+            return ((s1, 0.0), (s0, 1.0));
+        }
+        {
             let proj = |q: DVec3| glam::DVec2::new((q - c).dot(u), (q - c).dot(v));
             let cross2 = |p: glam::DVec2, q: glam::DVec2| p.x * q.y - p.y * q.x;
             let dir = proj(chord_offset(1.0)) - proj(chord_offset(0.0));
@@ -116,7 +189,29 @@ impl Loops<'_> {
                     1.0
                 }
             };
+            let area_sign = {
+                let n = 512;
+                let pts: Vec<_> = (0..=n)
+                    .map(|k| proj(self.base.point(s0 + (s1 - s0) * k as f64 / n as f64, theta)))
+                    .collect();
+                let mut a = 0.0;
+                for k in 0..=n {
+                    a += cross2(pts[k], pts[(k + 1) % (n + 1)]);
+                }
+                a.signum()
+            };
+            let chord_dir = proj(self.base.point(s0, theta)) - proj(self.base.point(s1, theta));
             let crossing = |s_corner: f64, lambda: f64| {
+                let e = self.base.eval(s_corner, theta);
+                let tangent = proj(e.p + e.ds) - proj(e.p);
+                let (t_in, t_out) = if lambda > 0.5 {
+                    (chord_dir, tangent)
+                } else {
+                    (tangent, chord_dir)
+                };
+                if cross2(t_in, t_out) * area_sign < 0.0 {
+                    return (s_corner, lambda); // reflex: no trim
+                }
                 let start = proj(chord_offset(lambda));
                 let side = side_of(start);
                 let past = |s: f64| side * cross2(dir, proj(self.arc_offset(s, theta)) - start);
@@ -137,12 +232,6 @@ impl Loops<'_> {
                 (s, (x - c0).dot(dir) / dir.length_squared())
             };
             (crossing(s1, 0.0), crossing(s0, 1.0))
-        };
-        move |w: f64| {
-            if w < 1.0 || self.closed {
-                return self.arc_offset(xb + w * (xa - xb), theta);
-            }
-            chord_offset(la + (w - 1.0) * (lb - la))
         }
     }
 }
@@ -152,13 +241,18 @@ fn loop_pieces(l: &Loops, arc_panels: usize) -> Vec<(f64, f64, usize)> {
     if l.closed {
         vec![(0.0, 1.0, arc_panels)]
     } else {
-        vec![(0.0, 1.0, arc_panels), (1.0, 2.0, 32)]
+        vec![
+            (0.0, 1.0, arc_panels),
+            (1.0, 1.5, 2),
+            (1.5, 2.5, 32),
+            (2.5, 3.0, 2),
+        ]
     }
 }
 
 /// (1/3)∫∫ X·(X_w × X_θ) dw dθ of a swept loop, by central differences;
 /// `at(θ)` gives the loop at θ as a function of w.
-fn tube_flux<F: Fn(f64) -> DVec3>(
+pub fn tube_flux<F: Fn(f64) -> DVec3>(
     l: &Loops,
     at: &(dyn Fn(f64) -> F + Sync),
     theta: (f64, f64),
@@ -196,15 +290,26 @@ fn integrate_seq(a: f64, b: f64, panels: usize, f: &dyn Fn(f64) -> f64) -> f64 {
         .sum()
 }
 
-/// Flux through the fan from the loop's centroid: (1/6)∮ c·((L − c) × L_w) dw.
+/// Flux through the fan from the loop's length-weighted centroid:
+/// (1/6)∮ c·((L − c) × L_w) dw.
 fn fan_flux(l: &Loops, x: &(dyn Fn(f64) -> DVec3 + Sync), arc_panels: usize) -> f64 {
-    let samples = 4096;
-    let w_end = l.w_end();
-    let c = (0..samples)
-        .map(|k| x(w_end * k as f64 / samples as f64))
-        .sum::<DVec3>()
-        / samples as f64;
     let hw = 1e-6;
+    let speed = |w: f64, w0: f64, w1: f64| {
+        let (wa, wb) = ((w - hw).max(w0), (w + hw).min(w1));
+        (x(wb) - x(wa)).length() / (wb - wa)
+    };
+    let (mut moment, mut length) = (DVec3::ZERO, 0.0);
+    for (w0, w1, n) in loop_pieces(l, arc_panels) {
+        for axis in 0..3 {
+            moment[axis] += integrate(w0, w1, 4 * n, &|w| x(w)[axis] * speed(w, w0, w1));
+        }
+        length += integrate(w0, w1, 4 * n, &|w| speed(w, w0, w1));
+    }
+    let c = if length > 0.0 {
+        moment / length
+    } else {
+        x(0.0)
+    };
     loop_pieces(l, arc_panels)
         .into_iter()
         .map(|(w0, w1, n)| {
@@ -221,7 +326,7 @@ fn fan_flux(l: &Loops, x: &(dyn Fn(f64) -> DVec3 + Sync), arc_panels: usize) -> 
 /// (1/3)∫∫ X·(X_w × X_λ), X = O + λ(I − O).
 fn lip_flux(l: &Loops, theta: f64, arc_panels: usize) -> f64 {
     let hw = 1e-6;
-    let inner = l.inner_loop(theta);
+    let inner = l.lip_partner(theta);
     loop_pieces(l, arc_panels)
         .into_iter()
         .map(|(w0, w1, n)| {
