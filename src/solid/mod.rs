@@ -154,7 +154,7 @@ pub fn build_from_surfaces(
     }
     compact(&mut mesh, &mut normals);
     let volume = mesh.signed_volume();
-    if !(volume > 0.0) {
+    if volume.is_nan() || volume <= 0.0 {
         return Err(Error::Geometry(format!(
             "model: the solid came out with volume {volume:.3} mm³; the aperture is too thin for a {thickness_mm} mm wall at this size"
         )));
