@@ -5,6 +5,7 @@
 //! → `Solid` (outer wall, inner wall, caps, lip) → [`mesh::Mesh`] → writers.
 
 pub mod atomic;
+pub mod check;
 pub mod error;
 pub mod geometry;
 pub mod mesh;

@@ -2,18 +2,27 @@
 //! library's option structs, prints errors once, and maps them to exit codes
 //! (0 success, 1 printability failure, 2 bad input).
 
+mod check;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "shellprint", version, about = "Seashell mathematics to printed objects")]
+#[command(
+    name = "shellprint",
+    version,
+    about = "Seashell mathematics to printed objects"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Check printability against a printer profile (exit 0 pass, 1 fail, 2 bad input).
+    Check(check::CheckArgs),
+}
 
 /// Exit codes, as documented in the README.
 pub mod exit {
@@ -33,7 +42,9 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result: anyhow::Result<ExitCode> = match cli.command {};
+    let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Check(args) => check::run(args),
+    };
     match result {
         Ok(code) => code,
         Err(e) => {

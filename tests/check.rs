@@ -1,0 +1,722 @@
+//! Printability checks (issue 4): known answers for thickness, overhang and
+//! watertightness, and the `check` command's exit codes on bad input.
+
+use glam::DVec3;
+use shellprint::check::{self, CheckOptions, Orient, Profile, profile};
+use shellprint::mesh::Mesh;
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::Command;
+
+/// Unit icosphere: the icosahedron subdivided `levels` times, outward.
+fn icosphere(levels: u32) -> Mesh {
+    let g = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut positions: Vec<DVec3> = [
+        (-1.0, g, 0.0),
+        (1.0, g, 0.0),
+        (-1.0, -g, 0.0),
+        (1.0, -g, 0.0),
+        (0.0, -1.0, g),
+        (0.0, 1.0, g),
+        (0.0, -1.0, -g),
+        (0.0, 1.0, -g),
+        (g, 0.0, -1.0),
+        (g, 0.0, 1.0),
+        (-g, 0.0, -1.0),
+        (-g, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
+    .collect();
+    let mut triangles: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut next = Vec::with_capacity(triangles.len() * 4);
+        let mut midpoint = |a: u32, b: u32, pos: &mut Vec<DVec3>| {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                pos.push(((pos[a as usize] + pos[b as usize]) * 0.5).normalize());
+                pos.len() as u32 - 1
+            })
+        };
+        for [a, b, c] in triangles {
+            let ab = midpoint(a, b, &mut positions);
+            let bc = midpoint(b, c, &mut positions);
+            let ca = midpoint(c, a, &mut positions);
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        triangles = next;
+    }
+    Mesh {
+        positions,
+        triangles,
+    }
+}
+
+fn scaled(mut m: Mesh, r: f64, centre: DVec3) -> Mesh {
+    for p in &mut m.positions {
+        *p = *p * r + centre;
+    }
+    m
+}
+
+/// Hollow sphere: outer radius `r_out`, wall `t`, inner wall facing the cavity.
+fn spherical_shell(r_out: f64, t: f64, levels: u32) -> Mesh {
+    let mut m = scaled(icosphere(levels), r_out, DVec3::new(0.0, 0.0, r_out));
+    let mut inner = scaled(icosphere(levels), r_out - t, DVec3::new(0.0, 0.0, r_out));
+    inner.flip();
+    m.append(&inner);
+    m
+}
+
+/// Closed cone with `n` sides: apex at the origin, axis +Z, top disc at `h`
+/// of radius `r` (tip down). `flip_up` turns it over (tip up, base on z = 0).
+fn cone(r: f64, h: f64, n: u32, tip_up: bool) -> Mesh {
+    let mut m = Mesh::default();
+    m.positions.push(DVec3::ZERO); // apex
+    m.positions.push(DVec3::new(0.0, 0.0, h)); // centre of the disc
+    for i in 0..n {
+        let a = std::f64::consts::TAU * i as f64 / n as f64;
+        m.positions.push(DVec3::new(r * a.cos(), r * a.sin(), h));
+    }
+    for i in 0..n {
+        let (a, b) = (2 + i, 2 + (i + 1) % n);
+        m.triangles.push([0, b, a]); // lateral, facing out and down
+        m.triangles.push([1, a, b]); // disc, facing up
+    }
+    if tip_up {
+        for p in &mut m.positions {
+            p.z = h - p.z;
+        }
+        m.flip();
+    }
+    m
+}
+
+fn load(name: &str) -> Profile {
+    profile::load(name).unwrap()
+}
+
+fn run_check(mesh: &Mesh, profile: &Profile, orient: Orient) -> check::Report {
+    let opts = CheckOptions {
+        input: "test".into(),
+        orient,
+    };
+    check::check_mesh(mesh, None, profile, &opts).unwrap()
+}
+
+fn with_min_wall(name: &str, min_wall_mm: f64) -> Profile {
+    let mut p = load(name);
+    p.min_wall_mm = min_wall_mm;
+    p
+}
+
+#[test]
+fn spherical_shell_measures_its_thickness_within_one_percent() {
+    let t = 3.0;
+    let mesh = spherical_shell(20.0, t, 5);
+    let r = run_check(&mesh, &load("hp-mjf-color"), Orient::AsIs);
+    assert!(r.watertight.ok, "{:?}", r.watertight);
+    assert_eq!(r.watertight.shells, 2);
+    assert_eq!(r.watertight.inward_shells, 0);
+    let th = &r.thickness;
+    assert_eq!(th.measured_vertices, mesh.positions.len());
+    for v in [th.min_mm.unwrap(), th.p1_mm.unwrap(), th.p50_mm.unwrap()] {
+        assert!((v - t).abs() < 0.01 * t, "measured {v}, expected {t}");
+    }
+    // Every vertex, not just the summary.
+    for (v, &x) in r.detail.thickness.iter().enumerate() {
+        assert!((x - t).abs() < 0.01 * t, "vertex {v}: {x}");
+    }
+    assert!(r.pass, "{}", r.summary());
+}
+
+#[test]
+fn thin_spherical_shell_fails_with_one_region_covering_it() {
+    let mesh = spherical_shell(20.0, 2.0, 4);
+    let r = run_check(&mesh, &load("sandstone-cjp"), Orient::AsIs);
+    assert!(!r.pass);
+    let th = &r.thickness;
+    assert_eq!(th.below_min_vertices, mesh.positions.len());
+    // Outer and inner wall are two regions (not connected by edges).
+    assert_eq!(th.region_count, 2);
+    let area: f64 = th.regions.iter().map(|g| g.area_mm2).sum();
+    let expect = mesh.area();
+    assert!((area - expect).abs() < 1e-6 * expect, "{area} vs {expect}");
+    assert!(
+        r.failures
+            .iter()
+            .any(|f| f.contains("thinner than 3.00 mm")),
+        "{:?}",
+        r.failures
+    );
+}
+
+#[test]
+fn local_thin_spot_is_one_region_at_the_right_place() {
+    // Push the inner sphere off-centre: thinnest at the top.
+    let mut mesh = scaled(icosphere(4), 20.0, DVec3::ZERO);
+    let mut inner = scaled(icosphere(4), 17.0, DVec3::new(0.0, 0.0, 2.0));
+    inner.flip();
+    mesh.append(&inner);
+    let r = run_check(&mesh, &with_min_wall("fdm-pla-0.4", 1.5), Orient::AsIs);
+    let th = &r.thickness;
+    assert!((th.min_mm.unwrap() - 1.0).abs() < 0.02, "{:?}", th.min_mm);
+    assert_eq!(th.region_count, 2, "{:?}", th.regions); // a cap on each wall
+    for g in &th.regions {
+        assert!(g.centroid_mm[2] > 15.0, "{g:?}");
+        assert!(g.min_mm < 1.05);
+    }
+}
+
+#[test]
+fn exact_normals_are_used_when_given() {
+    let mesh = spherical_shell(20.0, 3.0, 3);
+    let c = DVec3::new(0.0, 0.0, 20.0);
+    let n_outer = mesh.positions.len() / 2;
+    let normals: Vec<DVec3> = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let radial = (p - c).normalize();
+            if i < n_outer { radial } else { -radial }
+        })
+        .collect();
+    let opts = CheckOptions::new("exact");
+    let r = check::check_mesh(&mesh, Some(&normals), &load("hp-mjf-color"), &opts).unwrap();
+    assert_eq!(r.thickness.normals, "analytic");
+    assert!((r.thickness.p50_mm.unwrap() - 3.0).abs() < 0.03);
+    // A wrong-length slice is an error, not a silent fallback.
+    assert!(check::check_mesh(&mesh, Some(&normals[1..]), &load("hp-mjf-color"), &opts).is_err());
+}
+
+fn polygonal_cone_lateral_area(r: f64, h: f64, n: u32) -> f64 {
+    let half = std::f64::consts::PI / n as f64;
+    let chord = 2.0 * r * half.sin();
+    let slant = (h * h + (r * half.cos()).powi(2)).sqrt();
+    n as f64 * 0.5 * chord * slant
+}
+
+#[test]
+fn cone_overhang_area_matches_the_formula() {
+    let h = 10.0;
+    let beta = 60f64.to_radians(); // surface 60° from the vertical, limit 45°
+    let r = h * beta.tan();
+    let n = 720;
+    let mesh = cone(r, h, n, false);
+    let rep = run_check(&mesh, &load("fdm-pla-0.4"), Orient::AsIs);
+    assert!(rep.watertight.ok, "{:?}", rep.watertight.findings);
+    let formula = std::f64::consts::PI * r * (r * r + h * h).sqrt();
+    let got = rep.overhang.chosen.overhang_area_mm2;
+    assert!(
+        (got - formula).abs() < 1e-3 * formula,
+        "{got} vs π r s = {formula}"
+    );
+    assert!((got - polygonal_cone_lateral_area(r, h, n)).abs() < 1e-9 * formula);
+    // Overhangs warn; they do not fail the part.
+    assert!(rep.pass, "{}", rep.summary());
+
+    // Steeper than the limit: no overhang. Upright on its base: none either
+    // (the base rests on the bed).
+    let steep = cone(h * 30f64.to_radians().tan(), h, n, false);
+    assert_eq!(
+        run_check(&steep, &load("fdm-pla-0.4"), Orient::AsIs)
+            .overhang
+            .chosen
+            .overhang_area_mm2,
+        0.0
+    );
+    let upright = cone(r, h, n, true);
+    assert_eq!(
+        run_check(&upright, &load("fdm-pla-0.4"), Orient::AsIs)
+            .overhang
+            .chosen
+            .overhang_area_mm2,
+        0.0
+    );
+    // Powder beds have no overhang limit.
+    let powder = run_check(&mesh, &load("sandstone-cjp"), Orient::AsIs);
+    assert_eq!(powder.overhang.max_deg, None);
+    assert_eq!(powder.overhang.chosen.overhang_area_mm2, 0.0);
+}
+
+#[test]
+fn auto_orientation_turns_the_cone_onto_its_base_and_reports_both() {
+    let h = 10.0;
+    let r = h * 60f64.to_radians().tan();
+    let mesh = cone(r, h, 360, false);
+    let rep = run_check(&mesh, &load("fdm-pla-0.4"), Orient::Auto);
+    let o = &rep.overhang;
+    assert_eq!(o.orientation, "auto");
+    assert!(o.searched > 200);
+    assert!(o.chosen.overhang_area_mm2 < 1e-9, "{:?}", o.chosen);
+    assert!(
+        (DVec3::from_array(o.chosen.up) + DVec3::Z).length() < 1e-9,
+        "{:?}",
+        o.chosen.up
+    );
+    assert!((o.chosen.height_mm - h).abs() < 1e-9);
+    let formula = std::f64::consts::PI * r * (r * r + h * h).sqrt();
+    assert!((o.as_is.overhang_area_mm2 - formula).abs() < 1e-3 * formula);
+    assert!(rep.summary().contains("as modelled"));
+}
+
+#[test]
+fn auto_orientation_ties_go_to_the_lower_part() {
+    // A 10 × 20 × 60 box has no overhang in any axis orientation: lowest is
+    // lying on its largest face (height 10, along x).
+    let mut m = Mesh::default();
+    let s = DVec3::new(10.0, 20.0, 60.0);
+    for i in 0..8u32 {
+        m.positions.push(DVec3::new(
+            (i & 1) as f64 * s.x,
+            ((i >> 1) & 1) as f64 * s.y,
+            ((i >> 2) & 1) as f64 * s.z,
+        ));
+    }
+    m.triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    assert!(m.signed_volume() > 0.0);
+    let rep = run_check(&m, &load("fdm-pla-0.4"), Orient::Auto);
+    assert!(rep.watertight.ok);
+    assert_eq!(rep.overhang.chosen.overhang_area_mm2, 0.0);
+    assert!(
+        (rep.overhang.chosen.height_mm - 10.0).abs() < 1e-9,
+        "{:?}",
+        rep.overhang.chosen
+    );
+    assert!((rep.overhang.as_is.height_mm - 60.0).abs() < 1e-9);
+}
+
+#[test]
+fn build_volume_says_by_how_much_it_does_not_fit() {
+    let mesh = scaled(icosphere(2), 150.0, DVec3::new(0.0, 0.0, 150.0)); // 300 mm across
+    let rep = run_check(&mesh, &load("sandstone-cjp"), Orient::AsIs);
+    let b = &rep.build_volume;
+    assert!(!b.fits);
+    // The icosphere's extent along each axis is its full 300 mm diameter
+    // (vertices on the axes for level ≥ 1? not all): compare with the bounds.
+    let (lo, hi) = mesh.bounds().unwrap();
+    let size = hi - lo;
+    assert!(
+        (b.excess_mm[0] - (size.x - 254.0).max(0.0)).abs() < 1e-9,
+        "{b:?}"
+    );
+    assert_eq!(b.excess_mm[1], 0.0);
+    assert!((b.excess_mm[2] - (size.z - 203.0)).abs() < 1e-9);
+    assert!(!rep.pass);
+    assert!(rep.failures.iter().any(|f| f.contains("does not fit")));
+    // Turned 90° about z when that is what fits.
+    let long = scaled(icosphere(1), 1.0, DVec3::ZERO);
+    let long = Mesh {
+        positions: long
+            .positions
+            .iter()
+            .map(|p| DVec3::new(p.x * 180.0, p.y * 100.0, p.z * 50.0))
+            .collect(),
+        triangles: long.triangles,
+    };
+    let b = run_check(&long, &load("sandstone-cjp"), Orient::AsIs).build_volume;
+    assert!(b.fits && b.rotated_90, "{b:?}");
+}
+
+// ---- watertightness: each defect alone, then all together ----
+
+fn base() -> Mesh {
+    scaled(icosphere(2), 10.0, DVec3::new(0.0, 0.0, 10.0))
+}
+
+fn tetra_through_surface(m: &mut Mesh) {
+    // A small closed tetrahedron straddling the sphere's surface at the top.
+    let c = DVec3::new(0.0, 0.0, 20.0);
+    let t = Mesh {
+        positions: vec![
+            c + DVec3::new(0.0, 0.0, 2.0),
+            c + DVec3::new(2.0, 0.0, -2.0),
+            c + DVec3::new(-1.0, 1.7, -2.0),
+            c + DVec3::new(-1.0, -1.7, -2.0),
+        ],
+        triangles: vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]],
+    };
+    assert!(t.signed_volume() > 0.0);
+    m.append(&t);
+}
+
+fn kinds(r: &check::Report) -> [usize; 6] {
+    let w = &r.watertight;
+    [
+        w.open_edges,
+        w.misoriented_edges,
+        w.self_intersections,
+        w.duplicate_faces,
+        w.nonmanifold_edges,
+        w.inward_shells,
+    ]
+}
+
+fn found(r: &check::Report, kind: check::watertight::FindingKind, triangle: u32) -> bool {
+    r.watertight
+        .findings
+        .iter()
+        .any(|f| f.kind == kind && f.triangles.contains(&triangle))
+}
+
+#[test]
+fn clean_sphere_has_no_findings() {
+    let r = run_check(&base(), &load("fdm-pla-0.4"), Orient::AsIs);
+    assert_eq!(kinds(&r), [0; 6]);
+    assert!(r.watertight.ok && r.watertight.findings.is_empty());
+    assert_eq!(r.watertight.euler_characteristic, 2);
+}
+
+#[test]
+fn a_hole_alone_is_found_where_it_is() {
+    use check::watertight::FindingKind::*;
+    let mut m = base();
+    let removed = m.triangles.remove(17);
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    assert_eq!(kinds(&r), [3, 0, 0, 0, 0, 0]);
+    assert!(!r.pass);
+    // Each open edge is an edge of the removed triangle.
+    for f in r.watertight.findings.iter().filter(|f| f.kind == OpenEdge) {
+        assert!(f.vertices.iter().all(|v| removed.contains(v)), "{f:?}");
+    }
+}
+
+#[test]
+fn a_flipped_triangle_alone_is_found() {
+    use check::watertight::FindingKind::*;
+    let mut m = base();
+    m.triangles[40].swap(0, 1);
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    assert_eq!(kinds(&r), [0, 3, 0, 0, 0, 0]);
+    assert!(found(&r, MisorientedEdge, 40));
+    assert!(!r.pass);
+}
+
+#[test]
+fn intersecting_triangles_alone_are_found() {
+    use check::watertight::FindingKind::*;
+    let mut m = base();
+    let first_tetra = m.triangles.len() as u32;
+    tetra_through_surface(&mut m);
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    let k = kinds(&r);
+    assert!(k[2] > 0, "{k:?}");
+    assert_eq!([k[0], k[1], k[3], k[4]], [0, 0, 0, 0]);
+    assert_eq!(r.watertight.shells, 2);
+    assert!((first_tetra..first_tetra + 4).any(|t| found(&r, SelfIntersection, t)));
+    assert!(!r.pass);
+}
+
+#[test]
+fn a_duplicated_face_alone_is_found() {
+    use check::watertight::FindingKind::*;
+    let mut m = base();
+    m.triangles.push(m.triangles[5]);
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    let k = kinds(&r);
+    assert_eq!(k[3], 1);
+    assert_eq!([k[0], k[1], k[2]], [0, 0, 0], "{k:?}");
+    assert!(found(&r, DuplicateFace, 5));
+    assert!(!r.pass);
+}
+
+#[test]
+fn inward_normals_are_found() {
+    let mut m = base();
+    m.flip();
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    assert_eq!(kinds(&r), [0, 0, 0, 0, 0, 1]);
+    // The hollow sphere's cavity faces inward by design: no finding.
+    let shell = spherical_shell(20.0, 3.0, 2);
+    assert_eq!(
+        run_check(&shell, &load("fdm-pla-0.4"), Orient::AsIs)
+            .watertight
+            .inward_shells,
+        0
+    );
+    // But a cavity facing outward is one.
+    let mut bad = scaled(icosphere(2), 20.0, DVec3::ZERO);
+    bad.append(&scaled(icosphere(2), 17.0, DVec3::ZERO));
+    assert_eq!(
+        run_check(&bad, &load("fdm-pla-0.4"), Orient::AsIs)
+            .watertight
+            .inward_shells,
+        1
+    );
+}
+
+#[test]
+fn degenerate_triangles_warn() {
+    let mut m = base();
+    let [a, b, _] = m.triangles[0];
+    let mid = (m.positions[a as usize] + m.positions[b as usize]) * 0.5;
+    m.positions.push(mid);
+    let v = m.positions.len() as u32 - 1;
+    m.triangles.push([a, b, v]);
+    m.triangles.push([b, a, v]);
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    assert_eq!(r.watertight.degenerate_triangles, 2);
+    assert!(r.warnings.iter().any(|w| w.contains("degenerate")));
+}
+
+#[test]
+fn all_defects_together_are_each_flagged() {
+    use check::watertight::FindingKind::*;
+    let mut m = base();
+    m.triangles.remove(17); // hole
+    m.triangles[40].swap(0, 1); // flipped (index 40 after the removal)
+    m.triangles.push(m.triangles[60]); // duplicated face
+    let first_tetra = m.triangles.len() as u32;
+    tetra_through_surface(&mut m);
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    let k = kinds(&r);
+    assert!(k[0] >= 3 && k[1] >= 3 && k[2] > 0 && k[3] == 1, "{k:?}");
+    assert!(found(&r, MisorientedEdge, 40));
+    assert!(found(&r, DuplicateFace, 60));
+    assert!((first_tetra..first_tetra + 4).any(|t| found(&r, SelfIntersection, t)));
+    assert!(r.watertight.findings.iter().any(|f| f.kind == OpenEdge));
+    assert!(!r.pass);
+    assert!(r.failures.len() >= 4, "{:?}", r.failures);
+}
+
+// ---- the command ----
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_shellprint"))
+}
+
+fn write_binary_stl(path: &Path, m: &Mesh) {
+    shellprint::stl::write_stl(m, path).unwrap();
+}
+
+fn write_3mf(path: &Path, m: &Mesh) {
+    use std::io::Write;
+    let f = std::fs::File::create(path).unwrap();
+    let mut z = zip::ZipWriter::new(f);
+    let opt = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    z.start_file("[Content_Types].xml", opt).unwrap();
+    z.write_all(br#"<?xml version="1.0" encoding="UTF-8"?><Types xmlns="http://schemas.openxmlformats.org/package/2006/content-types"><Default Extension="rels" ContentType="application/vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" ContentType="application/vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>"#).unwrap();
+    z.start_file("_rels/.rels", opt).unwrap();
+    z.write_all(br#"<?xml version="1.0" encoding="UTF-8"?><Relationships xmlns="http://schemas.openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/model.model" Id="rel0" Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>"#).unwrap();
+    z.start_file("3D/model.model", opt).unwrap();
+    let mut x = String::from(
+        r#"<?xml version="1.0" encoding="UTF-8"?><model unit="centimeter" xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02"><resources><object id="1" type="model"><mesh><vertices>"#,
+    );
+    for p in &m.positions {
+        // Written in centimetres: the reader must scale back to mm.
+        x.push_str(&format!(
+            r#"<vertex x="{}" y="{}" z="{}"/>"#,
+            p.x / 10.0,
+            p.y / 10.0,
+            p.z / 10.0
+        ));
+    }
+    x.push_str("</vertices><triangles>");
+    for t in &m.triangles {
+        x.push_str(&format!(
+            r#"<triangle v1="{}" v2="{}" v3="{}"/>"#,
+            t[0], t[1], t[2]
+        ));
+    }
+    x.push_str(r#"</triangles></mesh></object></resources><build><item objectid="1" transform="1 0 0 0 1 0 0 0 1 0 0 0.5"/></build></model>"#);
+    z.write_all(x.as_bytes()).unwrap();
+    z.finish().unwrap();
+}
+
+#[test]
+fn command_passes_fails_and_writes_json_and_html() {
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("shell.stl");
+    write_binary_stl(&stl, &spherical_shell(20.0, 2.0, 3));
+    let html = dir.path().join("r.html");
+    let out = bin()
+        .args([
+            "check",
+            stl.to_str().unwrap(),
+            "--profile",
+            "hp-mjf-color",
+            "--json",
+            "--report",
+        ])
+        .arg(&html)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["schema"], "shellprint-check/1");
+    assert_eq!(v["pass"], true);
+    assert_eq!(v["watertight"]["shells"], 2);
+    let min = v["thickness"]["min_mm"].as_f64().unwrap();
+    assert!((min - 2.0).abs() < 0.05, "{min}");
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(
+        page.contains("data:image/png;base64,iVBORw0KGgo"),
+        "no PNG in the page"
+    );
+
+    let out = bin()
+        .args(["check", stl.to_str().unwrap(), "--profile", "sandstone-cjp"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("FAIL: walls thinner than 3.00 mm"), "{text}");
+    assert!(text.contains("1. "), "regions listed: {text}");
+}
+
+#[test]
+fn three_mf_and_ascii_stl_read_like_binary_stl() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = spherical_shell(20.0, 2.0, 2);
+    let p3 = dir.path().join("shell.3mf");
+    write_3mf(&p3, &m);
+    let from_3mf = check::input::load_mesh(&p3).unwrap();
+    assert_eq!(from_3mf.triangles, m.triangles);
+    let lifted = m.positions[7] + DVec3::new(0.0, 0.0, 5.0); // 0.5 cm translation
+    assert!((from_3mf.positions[7] - lifted).length() < 1e-9);
+
+    let ascii = dir.path().join("a.stl");
+    let mut s = String::from("solid test\n");
+    for t in 0..m.triangles.len() {
+        let [a, b, c] = m.triangle(t);
+        s.push_str("facet normal 0 0 0\nouter loop\n");
+        for p in [a, b, c] {
+            s.push_str(&format!(
+                "vertex {} {} {}\n",
+                p.x as f32, p.y as f32, p.z as f32
+            ));
+        }
+        s.push_str("endloop\nendfacet\n");
+    }
+    s.push_str("endsolid test\n");
+    std::fs::write(&ascii, &s).unwrap();
+    let a = check::input::load_mesh(&ascii).unwrap();
+    assert_eq!(a.triangles.len(), m.triangles.len());
+    assert_eq!(a.positions.len(), m.positions.len()); // welded
+    assert!(a.topology().is_closed_oriented());
+
+    // Truncated ASCII: cut in the middle of a facet.
+    let cut = dir.path().join("cut.stl");
+    std::fs::write(&cut, &s[..s.len() / 2]).unwrap();
+    let e = check::input::load_mesh(&cut).unwrap_err();
+    assert!(e.is_user_input());
+    assert!(e.to_string().contains("cut.stl"), "{e}");
+}
+
+#[test]
+fn bad_input_exits_2_with_a_clear_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.stl");
+    write_binary_stl(&good, &base());
+    let bytes = std::fs::read(&good).unwrap();
+
+    let truncated = dir.path().join("truncated.stl");
+    std::fs::write(&truncated, &bytes[..bytes.len() - 30]).unwrap();
+    let tiny = dir.path().join("tiny.stl");
+    std::fs::write(&tiny, &bytes[..40]).unwrap();
+    let garbage3mf = dir.path().join("garbage.3mf");
+    std::fs::write(&garbage3mf, b"PK\x03\x04 this is not a zip").unwrap();
+    let cut3mf = dir.path().join("cut.3mf");
+    write_3mf(&cut3mf, &base());
+    let b3 = std::fs::read(&cut3mf).unwrap();
+    std::fs::write(&cut3mf, &b3[..b3.len() / 2]).unwrap();
+    let missing = dir.path().join("missing.stl");
+    let bad_profile = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad_profile,
+        "name = \"x\"\nprocess = \"fdm\"\nmin_wall_mm = 1\nnozzle = 3\n",
+    )
+    .unwrap();
+
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![truncated.display().to_string()],
+            "truncated binary STL",
+        ),
+        (vec![tiny.display().to_string()], "truncated STL"),
+        (vec![garbage3mf.display().to_string()], "garbage.3mf"),
+        (vec![cut3mf.display().to_string()], "cut.3mf"),
+        (vec![missing.display().to_string()], "missing.stl"),
+        (
+            vec![
+                good.display().to_string(),
+                "--profile".into(),
+                "granite".into(),
+            ],
+            "unknown profile `granite`",
+        ),
+        (
+            vec![
+                good.display().to_string(),
+                "--profile".into(),
+                bad_profile.display().to_string(),
+            ],
+            "nozzle",
+        ),
+        (
+            vec![
+                good.display().to_string(),
+                "--orient".into(),
+                "sideways".into(),
+            ],
+            "--orient",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = bin().arg("check").args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    }
+    // And the good file passes.
+    let out = bin().args(["check"]).arg(&good).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
