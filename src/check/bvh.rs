@@ -11,6 +11,8 @@ use glam::DVec3;
 
 /// Most triangles in a leaf.
 const LEAF_MAX: usize = 4;
+/// Nodes with at most this many triangles split at the spatial median.
+const SAH_MIN: usize = 2048;
 /// SAH bins per axis.
 const BINS: usize = 16;
 /// Subtrees with more triangles than this are built in parallel.
@@ -18,6 +20,8 @@ const PARALLEL_MIN: usize = 32 * 1024;
 /// Barycentric slack of closest-hit rays, so a ray through a shared edge or
 /// vertex cannot slip between the triangles by rounding.
 const EDGE_EPS: f64 = 1e-9;
+/// Tree levels of the self-overlap traversal that fork parallel tasks.
+const PARALLEL_DEPTH: u32 = 10;
 /// Relative cost of a traversal step against one triangle test.
 const TRAVERSAL_COST: f64 = 1.0;
 
@@ -98,12 +102,17 @@ impl Bvh {
     pub fn build(mesh: &Mesh) -> Bvh {
         use rayon::prelude::*;
         let n = mesh.triangles.len();
-        let boxes: Vec<Aabb> = (0..n)
+        let mut prims: Vec<Prim> = (0..n)
             .into_par_iter()
-            .map(|t| Aabb::of_triangle(&mesh.triangle(t)))
+            .map(|t| {
+                let b = Aabb::of_triangle(&mesh.triangle(t));
+                Prim {
+                    bounds: b,
+                    centroid: (b.min + b.max) * 0.5,
+                    id: t as u32,
+                }
+            })
             .collect();
-        let centroids: Vec<DVec3> = boxes.par_iter().map(|b| (b.min + b.max) * 0.5).collect();
-        let mut order: Vec<u32> = (0..n as u32).collect();
         let nodes = if n == 0 {
             vec![Node {
                 bounds: Aabb::EMPTY,
@@ -111,8 +120,10 @@ impl Bvh {
                 count: 0,
             }]
         } else {
-            build_rec(&mut order, 0, &boxes, &centroids)
+            let (bounds, cbounds) = bounds_of(&prims);
+            build_rec(&mut prims, 0, bounds, cbounds)
         };
+        let order: Vec<u32> = prims.par_iter().map(|p| p.id).collect();
         let tri = order
             .par_iter()
             .map(|&t| {
@@ -143,7 +154,7 @@ impl Bvh {
         let inv = safe_inverse(dir);
         let mut best: Option<Hit> = None;
         let mut t_best = t_max;
-        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        let mut stack = Stack::new();
         let mut node = 0usize;
         slab(&self.nodes[0].bounds, origin, inv, t_best)?;
         loop {
@@ -236,7 +247,7 @@ impl Bvh {
         if self.is_empty() {
             return;
         }
-        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        let mut stack = Stack::new();
         stack.push(0);
         while let Some(node) = stack.pop() {
             let node = node as usize;
@@ -260,6 +271,156 @@ impl Bvh {
         }
     }
 
+    /// Every pair of distinct triangles whose boxes overlap, once each, as
+    /// (smaller id, larger id), kept when `test` says so. Traverses the
+    /// tree against itself (in parallel near the root).
+    pub fn overlapping_pairs(&self, test: &(dyn Fn(u32, u32) -> bool + Sync)) -> Vec<(u32, u32)> {
+        if self.is_empty() {
+            return Vec::new();
+        }
+        self.self_par(0, 0, test)
+    }
+
+    #[inline]
+    fn slot_box(&self, k: usize) -> Aabb {
+        let [a, e1, e2] = self.tri[k];
+        Aabb::of_triangle(&[a, a + e1, a + e2])
+    }
+
+    #[inline]
+    fn emit(
+        &self,
+        k: usize,
+        l: usize,
+        test: &(dyn Fn(u32, u32) -> bool + Sync),
+        out: &mut Vec<(u32, u32)>,
+    ) {
+        if self.slot_box(k).overlaps(&self.slot_box(l)) {
+            let (i, j) = (self.order[k], self.order[l]);
+            let (i, j) = (i.min(j), i.max(j));
+            if test(i, j) {
+                out.push((i, j));
+            }
+        }
+    }
+
+    fn self_par(
+        &self,
+        a: usize,
+        depth: u32,
+        test: &(dyn Fn(u32, u32) -> bool + Sync),
+    ) -> Vec<(u32, u32)> {
+        let nd = &self.nodes[a];
+        if depth >= PARALLEL_DEPTH || nd.count > 0 {
+            let mut out = Vec::new();
+            self.self_seq(a, test, &mut out);
+            return out;
+        }
+        let (l, r) = (a + 1, a + nd.a as usize);
+        let ((mut x, y), z) = rayon::join(
+            || {
+                rayon::join(
+                    || self.self_par(l, depth + 1, test),
+                    || self.self_par(r, depth + 1, test),
+                )
+            },
+            || self.cross_par(l, r, depth + 1, test),
+        );
+        x.extend(y);
+        x.extend(z);
+        x
+    }
+
+    fn self_seq(
+        &self,
+        a: usize,
+        test: &(dyn Fn(u32, u32) -> bool + Sync),
+        out: &mut Vec<(u32, u32)>,
+    ) {
+        let nd = &self.nodes[a];
+        if nd.count > 0 {
+            let first = nd.a as usize;
+            let end = first + nd.count as usize;
+            for k in first..end {
+                for l in k + 1..end {
+                    self.emit(k, l, test, out);
+                }
+            }
+            return;
+        }
+        let (l, r) = (a + 1, a + nd.a as usize);
+        self.self_seq(l, test, out);
+        self.self_seq(r, test, out);
+        self.cross_seq(l, r, test, out);
+    }
+
+    /// Which node of an overlapping pair to open: the inner one with the
+    /// larger box.
+    fn open_second(&self, a: usize, b: usize) -> bool {
+        let (na, nb) = (&self.nodes[a], &self.nodes[b]);
+        na.count > 0 || (nb.count == 0 && nb.bounds.half_area() > na.bounds.half_area())
+    }
+
+    fn cross_par(
+        &self,
+        a: usize,
+        b: usize,
+        depth: u32,
+        test: &(dyn Fn(u32, u32) -> bool + Sync),
+    ) -> Vec<(u32, u32)> {
+        let (na, nb) = (&self.nodes[a], &self.nodes[b]);
+        if depth >= PARALLEL_DEPTH || (na.count > 0 && nb.count > 0) {
+            let mut out = Vec::new();
+            self.cross_seq(a, b, test, &mut out);
+            return out;
+        }
+        if !na.bounds.overlaps(&nb.bounds) {
+            return Vec::new();
+        }
+        let (mut x, y) = if self.open_second(a, b) {
+            let (l, r) = (b + 1, b + nb.a as usize);
+            rayon::join(
+                || self.cross_par(a, l, depth + 1, test),
+                || self.cross_par(a, r, depth + 1, test),
+            )
+        } else {
+            let (l, r) = (a + 1, a + na.a as usize);
+            rayon::join(
+                || self.cross_par(l, b, depth + 1, test),
+                || self.cross_par(r, b, depth + 1, test),
+            )
+        };
+        x.extend(y);
+        x
+    }
+
+    fn cross_seq(
+        &self,
+        a: usize,
+        b: usize,
+        test: &(dyn Fn(u32, u32) -> bool + Sync),
+        out: &mut Vec<(u32, u32)>,
+    ) {
+        let (na, nb) = (&self.nodes[a], &self.nodes[b]);
+        if !na.bounds.overlaps(&nb.bounds) {
+            return;
+        }
+        if na.count > 0 && nb.count > 0 {
+            let (fa, fb) = (na.a as usize, nb.a as usize);
+            for k in fa..fa + na.count as usize {
+                for l in fb..fb + nb.count as usize {
+                    self.emit(k, l, test, out);
+                }
+            }
+        } else if self.open_second(a, b) {
+            self.cross_seq(a, b + 1, test, out);
+            self.cross_seq(a, b + nb.a as usize, test, out);
+        } else {
+            self.cross_seq(a + 1, b, test, out);
+            self.cross_seq(a + na.a as usize, b, test, out);
+        }
+    }
+
     pub fn depth(&self) -> usize {
         fn rec(nodes: &[Node], i: usize) -> usize {
             let n = &nodes[i];
@@ -273,39 +434,66 @@ impl Bvh {
     }
 }
 
-/// 1/dir; zero components become ±∞, which `slab` treats apart.
+/// Traversal stack: 64 entries inline, more on the heap (deep trees only).
+struct Stack {
+    inline: [u32; 64],
+    len: usize,
+    spill: Vec<u32>,
+}
+
+impl Stack {
+    #[inline]
+    fn new() -> Stack {
+        Stack {
+            inline: [0; 64],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+    #[inline]
+    fn push(&mut self, x: u32) {
+        if self.len < self.inline.len() {
+            self.inline[self.len] = x;
+            self.len += 1;
+        } else {
+            self.spill.push(x);
+        }
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<u32> {
+        if let Some(x) = self.spill.pop() {
+            return Some(x);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.inline[self.len])
+    }
+}
+
+/// 1/dir, with a zero component (either sign) mapped to +1e300: a ray
+/// lying in a slab's plane then gets the interval (−huge, +huge) when its
+/// origin is inside the slab and none when outside, never NaN from 0·∞.
 fn safe_inverse(dir: DVec3) -> DVec3 {
-    DVec3::ONE / dir
+    let inv = |d: f64| if d == 0.0 { 1e300 } else { 1.0 / d };
+    DVec3::new(inv(dir.x), inv(dir.y), inv(dir.z))
 }
 
 /// Rounding allowance of the slab test (PBRT's 1 + 2γ₃), so a ray grazing
 /// a box corner is not lost.
 const SLAB_SLACK: f64 = 1.0 + 2.0 * (3.0 * f64::EPSILON / 2.0) / (1.0 - 3.0 * f64::EPSILON / 2.0);
 
-/// Entry distance of the ray into the closed box, if it enters before
-/// `t_max`. A ray parallel to a slab is inside it iff its origin is.
+/// Entry distance of the ray into the closed box, if it enters before `t_max`.
 #[inline]
 fn slab(b: &Aabb, o: DVec3, inv: DVec3, t_max: f64) -> Option<f64> {
-    let mut t0 = 0.0f64;
-    let mut t1 = t_max;
-    for a in 0..3 {
-        let i = inv[a];
-        if i.is_infinite() {
-            if o[a] < b.min[a] || o[a] > b.max[a] {
-                return None;
-            }
-            continue;
-        }
-        let ta = (b.min[a] - o[a]) * i;
-        let tb = (b.max[a] - o[a]) * i;
-        let (near, far) = if ta <= tb { (ta, tb) } else { (tb, ta) };
-        t0 = t0.max(near);
-        t1 = t1.min(far * SLAB_SLACK);
-        if t0 > t1 {
-            return None;
-        }
-    }
-    Some(t0)
+    let ta = (b.min - o) * inv;
+    let tb = (b.max - o) * inv;
+    let near = ta.min(tb);
+    let far = ta.max(tb);
+    let t0 = near.x.max(near.y).max(near.z).max(0.0);
+    let t1 = (far.x.min(far.y).min(far.z) * SLAB_SLACK).min(t_max);
+    (t0 <= t1).then_some(t0)
 }
 
 /// Möller–Trumbore; `tri` is (vertex 0, edge 1, edge 2). Distance along `dir`.
@@ -331,122 +519,266 @@ fn intersect(tri: &[DVec3; 3], o: DVec3, dir: DVec3, eps: f64) -> Option<f64> {
     Some(e2.dot(q) * inv)
 }
 
-/// Builds the subtree over `idx` (whose first element is triangle slot
-/// `base` of the final order) and returns its nodes, root first.
-fn build_rec(idx: &mut [u32], base: usize, boxes: &[Aabb], cent: &[DVec3]) -> Vec<Node> {
-    let bounds = idx
-        .iter()
-        .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
-    let leaf = |idx: &[u32]| {
-        vec![Node {
-            bounds,
-            a: base as u32,
-            count: idx.len() as u32,
-        }]
-    };
-    if idx.len() <= LEAF_MAX {
-        return leaf(idx);
+/// A triangle during the build, kept contiguous so partitioning streams.
+#[derive(Clone, Copy)]
+struct Prim {
+    bounds: Aabb,
+    centroid: DVec3,
+    id: u32,
+}
+
+/// Box of the primitives and box of their centroids.
+fn bounds_of(prims: &[Prim]) -> (Aabb, Aabb) {
+    use rayon::prelude::*;
+    let fold = |(b, c): (Aabb, Aabb), p: &Prim| (b.union(p.bounds), c.grow(p.centroid));
+    let merge = |x: (Aabb, Aabb), y: (Aabb, Aabb)| (x.0.union(y.0), x.1.union(y.1));
+    if prims.len() > PARALLEL_MIN {
+        prims
+            .par_chunks(PARALLEL_MIN / 4)
+            .map(|c| c.iter().fold((Aabb::EMPTY, Aabb::EMPTY), fold))
+            .reduce(|| (Aabb::EMPTY, Aabb::EMPTY), merge)
+    } else {
+        prims.iter().fold((Aabb::EMPTY, Aabb::EMPTY), fold)
     }
-    let cbounds = idx
-        .iter()
-        .fold(Aabb::EMPTY, |b, &i| b.grow(cent[i as usize]));
+}
+
+/// Per axis and bin: primitive box, centroid box, count.
+#[derive(Clone, Copy)]
+struct Bins {
+    b: [[Aabb; BINS]; 3],
+    c: [[Aabb; BINS]; 3],
+    n: [[u32; BINS]; 3],
+}
+
+impl Bins {
+    fn empty() -> Bins {
+        Bins {
+            b: [[Aabb::EMPTY; BINS]; 3],
+            c: [[Aabb::EMPTY; BINS]; 3],
+            n: [[0; BINS]; 3],
+        }
+    }
+    fn merge(mut self, o: &Bins) -> Bins {
+        for a in 0..3 {
+            for k in 0..BINS {
+                self.b[a][k] = self.b[a][k].union(o.b[a][k]);
+                self.c[a][k] = self.c[a][k].union(o.c[a][k]);
+                self.n[a][k] += o.n[a][k];
+            }
+        }
+        self
+    }
+}
+
+/// Bin of a centroid along each axis (the same formula bins and partitions).
+#[inline]
+fn bin_of(c: DVec3, lo: DVec3, scale: DVec3) -> [usize; 3] {
+    let f = (c - lo) * scale;
+    [
+        (f.x.max(0.0) as usize).min(BINS - 1),
+        (f.y.max(0.0) as usize).min(BINS - 1),
+        (f.z.max(0.0) as usize).min(BINS - 1),
+    ]
+}
+
+fn fill_bins(prims: &[Prim], lo: DVec3, scale: DVec3) -> Bins {
+    let mut bins = Bins::empty();
+    for p in prims {
+        let k = bin_of(p.centroid, lo, scale);
+        for a in 0..3 {
+            bins.b[a][k[a]] = bins.b[a][k[a]].union(p.bounds);
+            bins.c[a][k[a]] = bins.c[a][k[a]].grow(p.centroid);
+            bins.n[a][k[a]] += 1;
+        }
+    }
+    bins
+}
+
+/// How to split a node: a leaf, or at `mid` with the children's boxes.
+enum Split {
+    Leaf,
+    At(usize, (Aabb, Aabb), (Aabb, Aabb)),
+}
+
+/// Chooses the binned-SAH split and partitions `prims` for it.
+fn split(prims: &mut [Prim], bounds: Aabb, cbounds: Aabb) -> Split {
+    use rayon::prelude::*;
+    let n = prims.len();
+    if n <= LEAF_MAX {
+        return Split::Leaf;
+    }
     let extent = cbounds.max - cbounds.min;
-    let mut best: Option<(f64, usize, f64)> = None; // cost, axis, split position
+    if n <= SAH_MIN {
+        return midpoint_split(prims, cbounds, extent);
+    }
+    let scale = DVec3::new(
+        if extent.x > 0.0 {
+            BINS as f64 / extent.x
+        } else {
+            0.0
+        },
+        if extent.y > 0.0 {
+            BINS as f64 / extent.y
+        } else {
+            0.0
+        },
+        if extent.z > 0.0 {
+            BINS as f64 / extent.z
+        } else {
+            0.0
+        },
+    );
+    let bins = if n > PARALLEL_MIN {
+        prims
+            .par_chunks(PARALLEL_MIN / 4)
+            .map(|c| fill_bins(c, cbounds.min, scale))
+            .reduce(Bins::empty, |a, b| a.merge(&b))
+    } else {
+        fill_bins(prims, cbounds.min, scale)
+    };
+    // Best split: (cost, axis, first bin of the right side, left and right boxes).
+    let mut best: Option<(f64, usize, usize, [Aabb; 4])> = None;
     for axis in 0..3 {
-        let lo = cbounds.min[axis];
-        let ext = extent[axis];
-        if ext.is_nan() || ext <= 0.0 {
+        if scale[axis] == 0.0 {
             continue;
         }
-        let mut bin_box = [Aabb::EMPTY; BINS];
-        let mut bin_n = [0usize; BINS];
-        let scale = BINS as f64 / ext;
-        for &i in idx.iter() {
-            let b = (((cent[i as usize][axis] - lo) * scale) as usize).min(BINS - 1);
-            bin_box[b] = bin_box[b].union(boxes[i as usize]);
-            bin_n[b] += 1;
+        let mut right = [(Aabb::EMPTY, Aabb::EMPTY, 0u32); BINS];
+        let mut acc = (Aabb::EMPTY, Aabb::EMPTY, 0u32);
+        for k in (1..BINS).rev() {
+            acc = (
+                acc.0.union(bins.b[axis][k]),
+                acc.1.union(bins.c[axis][k]),
+                acc.2 + bins.n[axis][k],
+            );
+            right[k] = acc;
         }
-        // Sweep from the right, then from the left.
-        let mut right_area = [0.0; BINS];
-        let mut right_n = [0usize; BINS];
-        let (mut acc, mut n) = (Aabb::EMPTY, 0);
-        for b in (1..BINS).rev() {
-            acc = acc.union(bin_box[b]);
-            n += bin_n[b];
-            right_area[b] = acc.half_area();
-            right_n[b] = n;
-        }
-        let (mut acc, mut n) = (Aabb::EMPTY, 0);
-        for b in 0..BINS - 1 {
-            acc = acc.union(bin_box[b]);
-            n += bin_n[b];
-            if n == 0 || right_n[b + 1] == 0 {
+        let mut left = (Aabb::EMPTY, Aabb::EMPTY, 0u32);
+        for k in 0..BINS - 1 {
+            left = (
+                left.0.union(bins.b[axis][k]),
+                left.1.union(bins.c[axis][k]),
+                left.2 + bins.n[axis][k],
+            );
+            let r = right[k + 1];
+            if left.2 == 0 || r.2 == 0 {
                 continue;
             }
-            let cost = acc.half_area() * n as f64 + right_area[b + 1] * right_n[b + 1] as f64;
-            if best.is_none_or(|(c, _, _)| cost < c) {
-                best = Some((cost, axis, lo + (b + 1) as f64 / scale));
+            let cost = left.0.half_area() * left.2 as f64 + r.0.half_area() * r.2 as f64;
+            if best.as_ref().is_none_or(|b| cost < b.0) {
+                best = Some((cost, axis, k + 1, [left.0, left.1, r.0, r.1]));
             }
         }
     }
-    let leaf_cost = idx.len() as f64;
-    let Some((cost, axis, split)) = best else {
-        // All centroids coincide: split in the middle of the list.
-        return split_at(idx, idx.len() / 2, base, bounds, boxes, cent);
+    let Some((cost, axis, split, boxes)) = best else {
+        // All centroids in one bin (coincident): halve the list.
+        let mid = n / 2;
+        let (l, r) = prims.split_at(mid);
+        return Split::At(mid, bounds_of(l), bounds_of(r));
     };
     let sah = TRAVERSAL_COST + cost / bounds.half_area().max(f64::MIN_POSITIVE);
-    if idx.len() <= LEAF_MAX * 2 && sah >= leaf_cost {
-        return leaf(idx);
+    if n <= LEAF_MAX * 2 && sah >= n as f64 {
+        return Split::Leaf;
     }
-    // Partition in place by the chosen plane.
+    // Partition by the same bin formula, so the boxes above are exact.
+    let goes_left = |p: &Prim| bin_of(p.centroid, cbounds.min, scale)[axis] < split;
     let mut i = 0;
-    let mut j = idx.len();
+    let mut j = n;
     while i < j {
-        if cent[idx[i] as usize][axis] < split {
+        if goes_left(&prims[i]) {
             i += 1;
         } else {
             j -= 1;
-            idx.swap(i, j);
+            prims.swap(i, j);
         }
     }
-    let mid = if i == 0 || i == idx.len() {
-        idx.len() / 2
-    } else {
-        i
-    };
-    split_at(idx, mid, base, bounds, boxes, cent)
+    Split::At(i, (boxes[0], boxes[1]), (boxes[2], boxes[3]))
 }
 
-fn split_at(
-    idx: &mut [u32],
-    mid: usize,
-    base: usize,
-    bounds: Aabb,
-    boxes: &[Aabb],
-    cent: &[DVec3],
-) -> Vec<Node> {
-    let n = idx.len();
-    let (l, r) = idx.split_at_mut(mid);
-    let (left, right) = if n > PARALLEL_MIN {
-        rayon::join(
-            || build_rec(l, base, boxes, cent),
-            || build_rec(r, base + mid, boxes, cent),
-        )
+/// Spatial-median split on the longest centroid axis (small nodes, where
+/// binning costs more than it saves).
+fn midpoint_split(prims: &mut [Prim], cbounds: Aabb, extent: DVec3) -> Split {
+    let n = prims.len();
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
     } else {
-        (
-            build_rec(l, base, boxes, cent),
-            build_rec(r, base + mid, boxes, cent),
-        )
+        2
     };
-    let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
-    nodes.push(Node {
+    let mid_value = 0.5 * (cbounds.min[axis] + cbounds.max[axis]);
+    let mut i = 0;
+    let mut j = n;
+    while i < j {
+        if prims[i].centroid[axis] < mid_value {
+            i += 1;
+        } else {
+            j -= 1;
+            prims.swap(i, j);
+        }
+    }
+    if i == 0 || i == n {
+        i = n / 2;
+    }
+    let (l, r) = prims.split_at(i);
+    Split::At(i, bounds_of(l), bounds_of(r))
+}
+
+fn leaf(bounds: Aabb, base: usize, n: usize) -> Node {
+    Node {
         bounds,
-        a: 1 + left.len() as u32,
-        count: 0,
-    });
-    nodes.extend(left);
-    nodes.extend(right);
-    nodes
+        a: base as u32,
+        count: n as u32,
+    }
+}
+
+/// Builds the subtree over `prims` (whose first element is slot `base` of
+/// the final order); returns its nodes, root first. Large subtrees build
+/// their two halves in parallel, small ones in place in one vector.
+fn build_rec(prims: &mut [Prim], base: usize, bounds: Aabb, cbounds: Aabb) -> Vec<Node> {
+    let n = prims.len();
+    if n <= PARALLEL_MIN {
+        let mut out = Vec::with_capacity(2 * n / LEAF_MAX + 1);
+        build_into(prims, base, bounds, cbounds, &mut out);
+        return out;
+    }
+    match split(prims, bounds, cbounds) {
+        Split::Leaf => vec![leaf(bounds, base, n)],
+        Split::At(mid, lb, rb) => {
+            let (l, r) = prims.split_at_mut(mid);
+            let (left, right) = rayon::join(
+                || build_rec(l, base, lb.0, lb.1),
+                || build_rec(r, base + mid, rb.0, rb.1),
+            );
+            let mut nodes = Vec::with_capacity(1 + left.len() + right.len());
+            nodes.push(Node {
+                bounds,
+                a: 1 + left.len() as u32,
+                count: 0,
+            });
+            nodes.extend(left);
+            nodes.extend(right);
+            nodes
+        }
+    }
+}
+
+fn build_into(prims: &mut [Prim], base: usize, bounds: Aabb, cbounds: Aabb, out: &mut Vec<Node>) {
+    let n = prims.len();
+    match split(prims, bounds, cbounds) {
+        Split::Leaf => out.push(leaf(bounds, base, n)),
+        Split::At(mid, lb, rb) => {
+            let me = out.len();
+            out.push(Node {
+                bounds,
+                a: 0,
+                count: 0,
+            });
+            let (l, r) = prims.split_at_mut(mid);
+            build_into(l, base, lb.0, lb.1, out);
+            out[me].a = (out.len() - me) as u32;
+            build_into(r, base + mid, rb.0, rb.1, out);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -507,6 +839,37 @@ mod tests {
             )
             .is_none()
         );
+    }
+
+    #[test]
+    fn self_overlap_pairs_match_brute_force() {
+        let mut m = grid(12);
+        // A second, tilted grid crossing the first.
+        let other = grid(6);
+        let base = m.positions.len() as u32;
+        m.positions.extend(
+            other
+                .positions
+                .iter()
+                .map(|p| DVec3::new(p.x + 2.5, p.z + 3.0, p.y - 3.0)),
+        );
+        m.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|v| v + base)));
+        let bvh = Bvh::build(&m);
+        let mut got = bvh.overlapping_pairs(&|_, _| true);
+        got.sort();
+        let boxes: Vec<Aabb> = (0..m.triangles.len())
+            .map(|t| Aabb::of_triangle(&m.triangle(t)))
+            .collect();
+        let mut want = Vec::new();
+        for i in 0..boxes.len() {
+            for j in i + 1..boxes.len() {
+                if boxes[i].overlaps(&boxes[j]) {
+                    want.push((i as u32, j as u32));
+                }
+            }
+        }
+        assert_eq!(got, want);
     }
 
     #[test]

@@ -107,12 +107,12 @@ pub fn segment_triangle(p: DVec3, q: DVec3, t: &[DVec3; 3]) -> bool {
 /// Whether two non-degenerate closed triangles intersect anywhere (no shared
 /// vertex indices assumed).
 pub fn triangles_intersect(t1: &[DVec3; 3], t2: &[DVec3; 3]) -> bool {
-    let s: Vec<i8> = t2.iter().map(|&p| o3(t1[0], t1[1], t1[2], p)).collect();
-    if s.iter().all(|&x| x == s[0]) && s[0] != 0 {
+    let s = t2.map(|p| o3(t1[0], t1[1], t1[2], p));
+    if s[0] != 0 && s[0] == s[1] && s[1] == s[2] {
         return false;
     }
-    let s: Vec<i8> = t1.iter().map(|&p| o3(t2[0], t2[1], t2[2], p)).collect();
-    if s.iter().all(|&x| x == s[0]) && s[0] != 0 {
+    let s = t1.map(|p| o3(t2[0], t2[1], t2[2], p));
+    if s[0] != 0 && s[0] == s[1] && s[1] == s[2] {
         return false;
     }
     (0..3).any(|k| segment_triangle(t1[k], t1[(k + 1) % 3], t2))
@@ -124,10 +124,17 @@ pub fn triangles_intersect(t1: &[DVec3; 3], t2: &[DVec3; 3]) -> bool {
 /// (a duplicated face) return `false`: duplicates are reported apart.
 pub fn mesh_triangles_intersect(positions: &[DVec3], i1: [u32; 3], i2: [u32; 3]) -> bool {
     let p = |i: u32| positions[i as usize];
-    let shared: Vec<(usize, usize)> = (0..3)
-        .flat_map(|a| (0..3).map(move |b| (a, b)))
-        .filter(|&(a, b)| i1[a] == i2[b])
-        .collect();
+    let mut shared = [(0usize, 0usize); 3];
+    let mut n_shared = 0;
+    for a in 0..3 {
+        for b in 0..3 {
+            if i1[a] == i2[b] && n_shared < 3 {
+                shared[n_shared] = (a, b);
+                n_shared += 1;
+            }
+        }
+    }
+    let shared = &shared[..n_shared];
     match shared.len() {
         0 => triangles_intersect(&i1.map(p), &i2.map(p)),
         1 => {

@@ -2,7 +2,7 @@
 //! inward shells, degenerate and duplicated triangles, self-intersections,
 //! number of shells. Each finding says where (triangles, vertices, a point).
 
-use super::bvh::{Aabb, Bvh};
+use super::bvh::Bvh;
 use super::intersect::mesh_triangles_intersect;
 use super::{DEGENERATE_REL_AREA, MAX_FINDINGS_PER_KIND, WINDING_RAY_DIR};
 use crate::mesh::Mesh;
@@ -163,11 +163,13 @@ pub fn analyse(mesh: &Mesh, bvh: &Bvh) -> (Watertight, TriangleFlags) {
     // Edges and shells: the counts come from `Mesh::topology`; where they are
     // not clean (or there are several shells), locate them.
     let mut inward_shells = 0;
-    let needs_detail = !topo.is_closed_oriented() || topo.components > 1;
-    let labels = if needs_detail {
+    let labels = if !topo.is_closed_oriented() {
         let (edge_findings, labels) = locate_edges(mesh);
         findings.extend(edge_findings);
         Some(labels)
+    } else if topo.components > 1 {
+        // Closed and oriented: shells are the vertex-connected pieces.
+        Some(vertex_shell_labels(mesh))
     } else {
         None
     };
@@ -195,25 +197,16 @@ pub fn analyse(mesh: &Mesh, bvh: &Bvh) -> (Watertight, TriangleFlags) {
     }
 
     // Self-intersections.
-    let pairs: Vec<(u32, u32)> = (0..mesh.triangles.len())
-        .into_par_iter()
-        .filter(|&i| !degenerate[i])
-        .flat_map_iter(|i| {
-            let tri = mesh.triangles[i];
-            let bounds = Aabb::of_triangle(&mesh.triangle(i));
-            let mut hits = Vec::new();
-            bvh.for_each_overlap(&bounds, |j| {
-                let j = j as usize;
-                if j > i
-                    && !degenerate[j]
-                    && mesh_triangles_intersect(&mesh.positions, tri, mesh.triangles[j])
-                {
-                    hits.push((i as u32, j as u32));
-                }
-            });
-            hits
-        })
-        .collect();
+    let mut pairs: Vec<(u32, u32)> = bvh.overlapping_pairs(&|i, j| {
+        !degenerate[i as usize]
+            && !degenerate[j as usize]
+            && mesh_triangles_intersect(
+                &mesh.positions,
+                mesh.triangles[i as usize],
+                mesh.triangles[j as usize],
+            )
+    });
+    pairs.par_sort_unstable();
     let mut intersecting = vec![false; mesh.triangles.len()];
     for &(i, j) in &pairs {
         intersecting[i as usize] = true;
@@ -325,6 +318,41 @@ fn locate_edges(mesh: &Mesh) -> (Vec<Finding>, (usize, Vec<u32>)) {
         *l = root_label[r];
     }
     (findings, (n as usize, label))
+}
+
+/// Shell label per face from a union–find over vertices.
+fn vertex_shell_labels(mesh: &Mesh) -> (usize, Vec<u32>) {
+    let mut parent: Vec<u32> = (0..mesh.positions.len() as u32).collect();
+    fn find(p: &mut [u32], mut x: u32) -> u32 {
+        while p[x as usize] != x {
+            p[x as usize] = p[p[x as usize] as usize];
+            x = p[x as usize];
+        }
+        x
+    }
+    for &[a, b, c] in &mesh.triangles {
+        for (x, y) in [(a, b), (b, c)] {
+            let (x, y) = (find(&mut parent, x), find(&mut parent, y));
+            if x != y {
+                parent[x.max(y) as usize] = x.min(y);
+            }
+        }
+    }
+    let mut root_label = vec![u32::MAX; mesh.positions.len()];
+    let mut n = 0u32;
+    let labels = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let r = find(&mut parent, t[0]) as usize;
+            if root_label[r] == u32::MAX {
+                root_label[r] = n;
+                n += 1;
+            }
+            root_label[r]
+        })
+        .collect();
+    (n as usize, labels)
 }
 
 /// A shell is inward when its orientation disagrees with its nesting: a
