@@ -585,10 +585,10 @@ fn fill_bins(prims: &[Prim], lo: DVec3, scale: DVec3) -> Bins {
     let mut bins = Bins::empty();
     for p in prims {
         let k = bin_of(p.centroid, lo, scale);
-        for a in 0..3 {
-            bins.b[a][k[a]] = bins.b[a][k[a]].union(p.bounds);
-            bins.c[a][k[a]] = bins.c[a][k[a]].grow(p.centroid);
-            bins.n[a][k[a]] += 1;
+        for (a, &ka) in k.iter().enumerate() {
+            bins.b[a][ka] = bins.b[a][ka].union(p.bounds);
+            bins.c[a][ka] = bins.c[a][ka].grow(p.centroid);
+            bins.n[a][ka] += 1;
         }
     }
     bins

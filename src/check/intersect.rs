@@ -126,9 +126,9 @@ pub fn mesh_triangles_intersect(positions: &[DVec3], i1: [u32; 3], i2: [u32; 3])
     let p = |i: u32| positions[i as usize];
     let mut shared = [(0usize, 0usize); 3];
     let mut n_shared = 0;
-    for a in 0..3 {
-        for b in 0..3 {
-            if i1[a] == i2[b] && n_shared < 3 {
+    for (a, va) in i1.iter().enumerate() {
+        for (b, vb) in i2.iter().enumerate() {
+            if va == vb && n_shared < 3 {
                 shared[n_shared] = (a, b);
                 n_shared += 1;
             }
