@@ -60,7 +60,7 @@ fn bad_input(message: String) -> shellprint::Error {
     shellprint::Error::spec("check", message)
 }
 
-pub fn run(args: CheckArgs) -> Result<ExitCode> {
+pub fn run(args: &CheckArgs) -> Result<ExitCode> {
     let profile = check::profile::load(&args.profile)?;
     let orient = parse_orient(&args.orient)?;
     let mesh = check::input::load_mesh(&args.file)?;

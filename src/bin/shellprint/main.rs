@@ -2,10 +2,12 @@
 //! library's option structs, prints errors once, and maps them to exit codes
 //! (0 success, 1 printability failure, 2 bad input).
 
-mod check;
-
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+
+mod check;
+mod generate;
+mod presets;
 
 #[derive(Parser)]
 #[command(
@@ -20,6 +22,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Generate a watertight solid shell from a preset or a TOML spec.
+    Generate(generate::GenerateArgs),
+    /// List the shell presets (and other named profiles).
+    Presets,
     /// Check printability against a printer profile (exit 0 pass, 1 fail, 2 bad input).
     Check(check::CheckArgs),
 }
@@ -42,7 +48,9 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result: anyhow::Result<ExitCode> = match cli.command {
+    let result: anyhow::Result<ExitCode> = match &cli.command {
+        Command::Generate(args) => generate::run(args),
+        Command::Presets => presets::run(),
         Command::Check(args) => check::run(args),
     };
     match result {
