@@ -439,7 +439,13 @@ fn intersecting_triangles_alone_are_found() {
     assert_eq!([k[0], k[1], k[3], k[4]], [0, 0, 0, 0]);
     assert_eq!(r.watertight.shells, 2);
     assert!((first_tetra..first_tetra + 4).any(|t| found(&r, SelfIntersection, t)));
-    assert!(!r.pass);
+    // A "should not" of 3MF: a warning, the mesh stays watertight.
+    assert!(r.watertight.ok);
+    assert!(
+        r.warnings.iter().any(|w| w.contains("intersect")),
+        "{:?}",
+        r.warnings
+    );
 }
 
 #[test]
@@ -511,7 +517,12 @@ fn all_defects_together_are_each_flagged() {
     assert!((first_tetra..first_tetra + 4).any(|t| found(&r, SelfIntersection, t)));
     assert!(r.watertight.findings.iter().any(|f| f.kind == OpenEdge));
     assert!(!r.pass);
-    assert!(r.failures.len() >= 4, "{:?}", r.failures);
+    assert!(r.failures.len() >= 3, "{:?}", r.failures);
+    assert!(
+        r.warnings.iter().any(|w| w.contains("intersect")),
+        "{:?}",
+        r.warnings
+    );
 }
 
 // ---- the command ----

@@ -86,6 +86,16 @@ impl CheckOptions {
     }
 }
 
+/// Checks a generated solid, with its exact analytic normals for the
+/// thickness rays.
+pub fn check_solid(
+    solid: &crate::solid::Solid,
+    profile: &Profile,
+    opts: &CheckOptions,
+) -> Result<Report> {
+    check_mesh(&solid.mesh, Some(&solid.normals), profile, opts)
+}
+
 /// Runs every check. `exact_normals` (outward unit normals per vertex, zero
 /// where undefined), when given, are used for the thickness rays.
 pub fn check_mesh(
@@ -130,8 +140,14 @@ pub fn check_mesh(
 
     let clock = std::time::Instant::now();
     let vf = thickness::VertexFaces::build(mesh);
-    let (thickness, per_vertex) =
-        thickness::measure(mesh, &bvh, &vf, exact_normals, profile.min_wall_mm);
+    let (thickness, per_vertex) = thickness::measure(
+        mesh,
+        &bvh,
+        &vf,
+        exact_normals,
+        profile.min_wall_mm,
+        watertight.self_intersections > 0,
+    );
     timings.thickness_s = clock.elapsed().as_secs_f64();
 
     let clock = std::time::Instant::now();

@@ -82,7 +82,8 @@ pub struct Timings {
 /// Per-vertex and per-triangle results, for the picture.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Detail {
-    /// Thickness per vertex, NaN where unmeasured.
+    /// Thickness per vertex, NaN where unmeasured, −∞ where buried inside
+    /// another part.
     pub thickness: Vec<f64>,
     /// Overhang per triangle in the chosen orientation.
     pub overhang: Vec<bool>,
@@ -151,7 +152,6 @@ impl Report {
             FindingKind::MisorientedEdge,
             FindingKind::InwardShell,
             FindingKind::DuplicateFace,
-            FindingKind::SelfIntersection,
         ] {
             let n = w.count(kind);
             if n > 0 {
@@ -160,13 +160,20 @@ impl Report {
                     .map(|f| format!(", first at {}", pt(f.at_mm)))
                     .unwrap_or_default();
                 let plural = if n == 1 { "" } else { "s" };
-                let unit = if kind == FindingKind::SelfIntersection {
-                    format!("triangle pair{plural} intersecting")
-                } else {
-                    format!("{}{plural}", kind.label())
-                };
-                failures.push(format!("{n} {unit}{at}"));
+                failures.push(format!("{n} {}{plural}{at}", kind.label()));
             }
+        }
+        if w.self_intersections > 0 {
+            let first = w
+                .findings
+                .iter()
+                .find(|f| f.kind == FindingKind::SelfIntersection)
+                .map(|f| format!(", first at {}", pt(f.at_mm)))
+                .unwrap_or_default();
+            warnings.push(format!(
+                "{} triangle pairs intersect{first} (overlapping parts print as their union)",
+                w.self_intersections
+            ));
         }
         if w.degenerate_triangles > 0 {
             warnings.push(format!("{} degenerate triangles", w.degenerate_triangles));
@@ -181,6 +188,12 @@ impl Report {
                 mm(t.below_min_area_mm2),
                 t.min_mm.map(mm).unwrap_or_default(),
                 t.min_at_mm.map(pt).unwrap_or_default(),
+            ));
+        }
+        if t.buried_vertices > 0 {
+            warnings.push(format!(
+                "{} vertices lie inside another part of the solid (not measured)",
+                t.buried_vertices
             ));
         }
         if t.unmeasured_vertices > 0 {

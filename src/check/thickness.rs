@@ -97,6 +97,9 @@ pub struct Thickness {
     /// Vertices whose ray found no other wall (open meshes) or that have no
     /// normal.
     pub unmeasured_vertices: usize,
+    /// Vertices inside another part of a self-intersecting solid (where
+    /// whorls overlap): not on the printed surface, not measured.
+    pub buried_vertices: usize,
     pub min_mm: Option<f64>,
     pub min_at_mm: Option<[f64; 3]>,
     /// Nearest-rank percentiles of the measured vertices.
@@ -121,15 +124,25 @@ pub fn is_thin(t_mm: f64, min_wall_mm: f64) -> bool {
     t_mm < min_wall_mm - THIN_TOLERANCE_MM
 }
 
+/// Thickness marker of a vertex inside another part of the solid.
+pub const BURIED: f64 = f64::NEG_INFINITY;
+/// Most surface crossings followed by one ray through overlapping parts.
+const MAX_UNION_CROSSINGS: usize = 64;
+
 /// Measures every used vertex. `exact_normals`, when given (one per vertex,
 /// outward, unit, zero where undefined), replace the mesh's own normals.
-/// Returns the summary and the thickness per vertex (NaN where unmeasured).
+/// With `union` (the surface intersects itself, e.g. overlapping whorls,
+/// printed by the positive fill rule) rays walk through overlapping parts
+/// and vertices buried inside another part are not measured.
+/// Returns the summary and the thickness per vertex (NaN where unmeasured,
+/// `BURIED` where buried).
 pub fn measure(
     mesh: &Mesh,
     bvh: &Bvh,
     vf: &VertexFaces,
     exact_normals: Option<&[DVec3]>,
     min_wall_mm: f64,
+    union: bool,
 ) -> (Thickness, Vec<f64>) {
     let mesh_normals = vertex_normals(mesh);
     let exact = exact_normals.filter(|n| n.len() == mesh.positions.len());
@@ -153,10 +166,39 @@ pub fn measure(
             if n == DVec3::ZERO {
                 return f64::NAN;
             }
-            bvh.closest_hit(mesh.positions[v], -n, t_min, f64::INFINITY, |t| {
-                faces.contains(&t)
-            })
-            .map_or(f64::NAN, |h| h.t)
+            let p = mesh.positions[v];
+            let skip = |t: u32| faces.contains(&t);
+            let facing = |t: u32, dir: DVec3| {
+                let [a, b, c] = mesh.triangle(t as usize);
+                (b - a).cross(c - a).dot(dir)
+            };
+            if !union {
+                return bvh
+                    .closest_hit(p, -n, t_min, f64::INFINITY, skip)
+                    .map_or(f64::NAN, |h| h.t);
+            }
+            // Overlapping parts: a vertex whose outward ray first leaves
+            // material lies inside another part, not on the printed surface.
+            if let Some(h) = bvh.closest_hit(p, n, t_min, f64::INFINITY, skip)
+                && facing(h.triangle, n) > 0.0
+            {
+                return BURIED;
+            }
+            // Walk inward through the union: +1 entering a part, −1 leaving;
+            // the wall ends where the winding number drops to zero.
+            let mut winding = 1i32;
+            let mut from = t_min;
+            for _ in 0..MAX_UNION_CROSSINGS {
+                let Some(h) = bvh.closest_hit(p, -n, from, f64::INFINITY, skip) else {
+                    return f64::NAN;
+                };
+                winding += if facing(h.triangle, -n) > 0.0 { -1 } else { 1 };
+                if winding <= 0 {
+                    return h.t;
+                }
+                from = h.t + t_min.max(h.t * 1e-12);
+            }
+            f64::NAN
         })
         .collect();
 
@@ -170,6 +212,7 @@ pub fn measure(
     let used = (0..mesh.positions.len())
         .filter(|&v| !vf.of(v).is_empty())
         .count();
+    let buried_vertices = per_vertex.iter().filter(|&&t| t == BURIED).count();
     let pct = |q: f64| -> Option<f64> {
         (!measured.is_empty())
             .then(|| measured[((measured.len() - 1) as f64 * q).floor() as usize].0)
@@ -182,12 +225,14 @@ pub fn measure(
     let areas = vertex_areas(mesh);
     let (region_count, regions) = thin_regions(mesh, &thin, &per_vertex, &areas);
     let below_min_vertices = thin.iter().filter(|&&b| b).count();
-    let below_min_area_mm2 = thin
-        .iter()
-        .zip(&areas)
-        .filter(|(t, _)| **t)
-        .map(|(_, a)| a)
-        .sum();
+    // (An empty float sum is −0.0.)
+    let below_min_area_mm2 = 0.0
+        + thin
+            .iter()
+            .zip(&areas)
+            .filter(|(t, _)| **t)
+            .map(|(_, a)| a)
+            .sum::<f64>();
 
     let summary = Thickness {
         min_wall_mm,
@@ -197,7 +242,8 @@ pub fn measure(
             "area-weighted"
         },
         measured_vertices: measured.len(),
-        unmeasured_vertices: used - measured.len(),
+        unmeasured_vertices: used - measured.len() - buried_vertices,
+        buried_vertices,
         min_mm: measured.first().map(|m| m.0),
         min_at_mm: measured
             .first()

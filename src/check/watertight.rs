@@ -48,7 +48,8 @@ pub struct Finding {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Watertight {
     /// No open, non-manifold or misoriented edge, no inward shell, no
-    /// duplicated face, no self-intersection (degenerate triangles warn only).
+    /// duplicated face (the 3MF "must" rules). Self-intersections and
+    /// degenerate triangles are reported as warnings only.
     pub ok: bool,
     pub shells: usize,
     pub euler_characteristic: i64,
@@ -173,29 +174,6 @@ pub fn analyse(mesh: &Mesh, bvh: &Bvh) -> (Watertight, TriangleFlags) {
     } else {
         None
     };
-    let signed_volume = mesh.signed_volume();
-    match &labels {
-        None => {
-            if signed_volume < 0.0 {
-                inward_shells = 1;
-                findings.push(Finding {
-                    kind: FindingKind::InwardShell,
-                    triangles: vec![0],
-                    vertices: vec![],
-                    at_mm: centroid(0),
-                });
-            }
-        }
-        Some((n_shells, label)) => {
-            for f in inward_shell_findings(mesh, bvh, *n_shells, label, &centroid) {
-                inward_shells += 1;
-                if inward_shells <= MAX_FINDINGS_PER_KIND {
-                    findings.push(f);
-                }
-            }
-        }
-    }
-
     // Self-intersections.
     let mut pairs: Vec<(u32, u32)> = bvh.overlapping_pairs(&|i, j| {
         !degenerate[i as usize]
@@ -223,8 +201,32 @@ pub fn analyse(mesh: &Mesh, bvh: &Bvh) -> (Watertight, TriangleFlags) {
         });
     }
 
-    let ok =
-        topo.is_closed_oriented() && inward_shells == 0 && duplicate_faces == 0 && pairs.is_empty();
+    let signed_volume = mesh.signed_volume();
+    match &labels {
+        None => {
+            if signed_volume < 0.0 {
+                inward_shells = 1;
+                findings.push(Finding {
+                    kind: FindingKind::InwardShell,
+                    triangles: vec![0],
+                    vertices: vec![],
+                    at_mm: centroid(0),
+                });
+            }
+        }
+        Some((n_shells, label)) => {
+            for f in inward_shell_findings(mesh, bvh, *n_shells, label, &intersecting, &centroid) {
+                inward_shells += 1;
+                if inward_shells <= MAX_FINDINGS_PER_KIND {
+                    findings.push(f);
+                }
+            }
+        }
+    }
+
+    // Self-intersections are a "should not" of 3MF (the positive fill rule
+    // resolves overlaps, e.g. of whorls): reported, but not a failure.
+    let ok = topo.is_closed_oriented() && inward_shells == 0 && duplicate_faces == 0;
     (
         Watertight {
             ok,
@@ -358,15 +360,25 @@ fn vertex_shell_labels(mesh: &Mesh) -> (usize, Vec<u32>) {
 /// A shell is inward when its orientation disagrees with its nesting: a
 /// shell outside every other must enclose positive volume, a cavity inside
 /// one other must enclose negative volume (parity of the winding number of
-/// the other shells at a point of this one, by signed ray crossings).
+/// the other shells at a point of this one, by signed ray crossings). A
+/// shell that intersects others must enclose positive volume.
 fn inward_shell_findings(
     mesh: &Mesh,
     bvh: &Bvh,
     n_shells: usize,
     label: &[u32],
+    intersecting: &[bool],
     centroid: &(dyn Fn(usize) -> [f64; 3] + Sync),
 ) -> Vec<Finding> {
     let mut volume = vec![0.0; n_shells];
+    // Shells that cut through others have no nesting depth: their own
+    // volume must be positive.
+    let mut cuts = vec![false; n_shells];
+    for (f, &x) in intersecting.iter().enumerate() {
+        if x {
+            cuts[label[f] as usize] = true;
+        }
+    }
     let mut first_face = vec![usize::MAX; n_shells];
     for (f, &[a, b, c]) in mesh.triangles.iter().enumerate() {
         let s = label[f] as usize;
@@ -385,6 +397,14 @@ fn inward_shell_findings(
         .into_par_iter()
         .filter_map(|s| {
             let f = first_face[s];
+            if cuts[s] {
+                return (volume[s] < 0.0).then(|| Finding {
+                    kind: FindingKind::InwardShell,
+                    triangles: vec![f as u32],
+                    vertices: vec![],
+                    at_mm: centroid(f),
+                });
+            }
             let origin = DVec3::from_array(centroid(f));
             let mut winding = 0i64;
             bvh.for_each_hit(origin, dir, |hit| {

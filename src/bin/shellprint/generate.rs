@@ -38,6 +38,8 @@ pub struct GenerateArgs {
     /// Replace the output file if it exists.
     #[arg(long)]
     pub overwrite: bool,
+    #[command(flatten)]
+    pub enforce: crate::check::EnforceArgs,
 }
 
 /// Loads the spec named by `--preset` or a path, with no overrides.
@@ -86,7 +88,10 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
         )),
     }
     if args.spec.as_deref() == Some(out.as_path()) {
-        bail!(shellprint::Error::spec("--output", "would overwrite the spec itself"));
+        bail!(shellprint::Error::spec(
+            "--output",
+            "would overwrite the spec itself"
+        ));
     }
     if out.exists() && !args.overwrite {
         bail!(shellprint::Error::spec(
@@ -97,6 +102,9 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
     let spec = args.spec()?;
     let started = Instant::now();
     let solid = build_solid(&spec, &TessellationOptions::from_spec(&spec))?;
+    let Some((spec, solid)) = crate::check::enforce(&args.enforce, spec, solid)? else {
+        return Ok(ExitCode::from(crate::exit::PRINTABILITY));
+    };
     shellprint::stl::write_stl(&solid.mesh, out)
         .with_context(|| format!("writing {}", out.display()))?;
     print_summary(&spec, &solid, out, started.elapsed().as_secs_f64());
