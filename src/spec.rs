@@ -413,12 +413,7 @@ impl CortieSpec {
             in_range("model.nodules.height", n.height, -1e6, 1e6)?;
             in_range("model.nodules.position_deg", n.position_deg, -720.0, 720.0)?;
             in_range("model.nodules.width_s_deg", n.width_s_deg, 0.1, 3600.0)?;
-            in_range(
-                "model.nodules.width_theta_deg",
-                n.width_theta_deg,
-                0.1,
-                3600.0,
-            )?;
+            in_range("model.nodules.width_theta_deg", n.width_theta_deg, 0.1, 3600.0)?;
             in_range("model.nodules.per_turn", n.per_turn, 0.1, 1000.0)?;
             if n.height < 0.0 && -n.height >= self.a.min(self.b) {
                 return Err(Error::spec(
@@ -459,12 +454,7 @@ impl TorusSpec {
         in_range("model.n", self.n, 0.01, 1000.0)?;
         in_range("model.h", self.h, -1e6, 1e6)?;
         in_range("model.power", self.power, 0.1, 10.0)?;
-        in_range(
-            "model.ridge_amplitude",
-            self.ridge_amplitude,
-            0.0,
-            self.a * 0.9,
-        )?;
+        in_range("model.ridge_amplitude", self.ridge_amplitude, 0.0, self.a * 0.9)?;
         in_range("model.ridge_frequency", self.ridge_frequency, 0.0, 1000.0)?;
         ordered_range("model.theta_turns", self.theta_turns, 0.0, 100.0, 100.0)?;
         Ok(())
@@ -498,10 +488,7 @@ impl ApertureSpec {
 /// `lo ≤ v ≤ hi` and finite, or an error naming the field and the range.
 fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
     if !v.is_finite() {
-        return Err(Error::spec(
-            field,
-            format!("must be a finite number, got {v}"),
-        ));
+        return Err(Error::spec(field, format!("must be a finite number, got {v}")));
     }
     if v < lo || v > hi {
         return Err(Error::spec(
@@ -526,7 +513,10 @@ fn ordered_range(field: &str, r: [f64; 2], lo: f64, hi: f64, max_width: f64) -> 
         ));
     }
     if r[1] - r[0] > max_width {
-        return Err(Error::spec(field, format!("is wider than {max_width}")));
+        return Err(Error::spec(
+            field,
+            format!("is wider than {max_width}"),
+        ));
     }
     Ok(())
 }

@@ -79,10 +79,7 @@ impl Grid {
 pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Grid> {
     let tol = opts.chord_tol_mm;
     if !(tol.is_finite() && tol > 0.0) {
-        return Err(Error::spec(
-            "mesh.chord_tol_mm",
-            "must be a positive number",
-        ));
+        return Err(Error::spec("mesh.chord_tol_mm", "must be a positive number"));
     }
     let (t0, t1) = surface.theta_range();
     let closed = surface.s_closed();

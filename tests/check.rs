@@ -731,3 +731,103 @@ fn bad_input_exits_2_with_a_clear_message() {
         String::from_utf8_lossy(&out.stdout)
     );
 }
+
+// ---- generated shells (the lead's geometry) and generate's enforcement ----
+
+fn stdout_of(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("patella.stl");
+    let base = [
+        "generate", "--preset", "patella", "--size-mm", "50", "--thickness-mm", "2.0",
+        "--tolerance", "0.02", "--profile", "sandstone-cjp", "-o",
+    ];
+    let out = bin().args(base).arg(&stl).output().unwrap();
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("FAIL: walls thinner than 3.00 mm"), "{text}");
+    assert!(text.contains("             1. "), "regions listed: {text}");
+    assert!(text.contains("not written"), "{text}");
+    assert!(!stl.exists());
+
+    let out = bin().args(base).arg(&stl).arg("--fix").output().unwrap();
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        text.contains("--fix: wall thickened from 2 mm to 3.000 mm (+1.000 mm)"),
+        "{text}"
+    );
+    assert!(stl.exists());
+    // The written file passes on its own, measured by rays on the mesh.
+    let out = bin()
+        .args(["check", "--profile", "sandstone-cjp", "--json"])
+        .arg(&stl)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stdout_of(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["thickness"]["min_mm"].as_f64().unwrap() > 2.99);
+
+    // The unfixed shell passes an FDM profile (0.8 mm) as it is.
+    let out = bin()
+        .args([
+            "check", "--preset", "patella", "--size-mm", "50", "--thickness-mm", "2.0",
+            "--tolerance", "0.02", "--profile", "fdm-pla-0.4",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stdout_of(&out));
+    assert!(stdout_of(&out).contains("PASS"));
+}
+
+#[test]
+fn force_writes_a_failing_shell_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("p.stl");
+    let html = dir.path().join("p.html");
+    let out = bin()
+        .args([
+            "generate", "--preset", "patella", "--tolerance", "0.02", "--profile", "sandstone-cjp",
+            "--force", "--report",
+        ])
+        .arg(&html)
+        .arg("-o")
+        .arg(&stl)
+        .output()
+        .unwrap();
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("--force: writing the file although it fails the sandstone-cjp check"), "{text}");
+    assert!(stl.exists() && html.exists());
+    // Unknown profile for generate: bad input, nothing written.
+    let other = dir.path().join("q.stl");
+    let out = bin()
+        .args(["generate", "--preset", "patella", "--tolerance", "0.02", "--profile", "granite", "-o"])
+        .arg(&other)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!other.exists());
+}
+
+#[test]
+fn generated_solid_is_checked_with_its_analytic_normals() {
+    let mut spec = shellprint::presets::shell_preset("patella").unwrap();
+    spec.mesh.chord_tol_mm = 0.02;
+    let solid = shellprint::solid::build_solid(
+        &spec,
+        &shellprint::tessellate::TessellationOptions::from_spec(&spec),
+    )
+    .unwrap();
+    let r = check::check_solid(&solid, &load("hp-mjf-color"), &CheckOptions::new("patella")).unwrap();
+    assert_eq!(r.thickness.normals, "analytic");
+    assert!(r.watertight.ok, "{:?}", r.watertight.findings.first());
+    // The wall is built at the spec's thickness along the exact normal.
+    let t = spec.wall.thickness_mm;
+    assert!((r.thickness.p50_mm.unwrap() - t).abs() < 0.01 * t, "{:?}", r.thickness);
+    assert!(r.pass, "{}", r.summary());
+}

@@ -28,10 +28,7 @@ impl SplineAperture {
         let mut pts: Vec<[f64; 2]> = Vec::with_capacity(points.len());
         for (i, p) in points.iter().enumerate() {
             if !p[0].is_finite() || !p[1].is_finite() {
-                return Err(Error::spec(
-                    format!("{field}[{i}]"),
-                    "must be finite numbers",
-                ));
+                return Err(Error::spec(format!("{field}[{i}]"), "must be finite numbers"));
             }
             // Consecutive duplicates would make a zero-length span.
             if pts.last() != Some(p) {
@@ -45,10 +42,7 @@ impl SplineAperture {
         if pts.len() < min {
             return Err(Error::spec(
                 field,
-                format!(
-                    "needs at least {min} distinct points for a {} curve",
-                    kind(closed)
-                ),
+                format!("needs at least {min} distinct points for a {} curve", kind(closed)),
             ));
         }
         let n = pts.len() as f64;
@@ -304,11 +298,7 @@ mod tests {
         assert!(c.closed());
         for i in 0..100 {
             let p = c.eval(TAU * i as f64 / 100.0, 0.0);
-            assert!(
-                (p.x.hypot(p.y) - 1.0).abs() < 2e-3,
-                "radius {}",
-                p.x.hypot(p.y)
-            );
+            assert!((p.x.hypot(p.y) - 1.0).abs() < 2e-3, "radius {}", p.x.hypot(p.y));
         }
     }
 
@@ -316,8 +306,8 @@ mod tests {
     fn bad_svg_is_an_error_naming_the_field() {
         let e = SplineAperture::from_svg_path("M 0 0 L 1 x", "aperture.svg").unwrap_err();
         assert!(e.to_string().starts_with("aperture.svg:"), "{e}");
-        let e =
-            SplineAperture::from_svg_path("M 0 0 L 1 1 M 2 2 L 3 3", "aperture.svg").unwrap_err();
+        let e = SplineAperture::from_svg_path("M 0 0 L 1 1 M 2 2 L 3 3", "aperture.svg")
+            .unwrap_err();
         assert!(e.to_string().contains("one subpath"), "{e}");
     }
 }

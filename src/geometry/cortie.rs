@@ -56,10 +56,8 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
         let y0_s = -c.dx_ds * sto - sm * c.dy_ds * ct;
         let z0_s = c.dy_ds * cm;
 
-        let x0_t =
-            -a * sb * st + c.dx_dtheta * cto - c.x * sto - sm * (c.dy_dtheta * st + c.y * ct);
-        let y0_t =
-            -a * sb * ct - c.dx_dtheta * sto - c.x * cto - sm * (c.dy_dtheta * ct - c.y * st);
+        let x0_t = -a * sb * st + c.dx_dtheta * cto - c.x * sto - sm * (c.dy_dtheta * st + c.y * ct);
+        let y0_t = -a * sb * ct - c.dx_dtheta * sto - c.x * cto - sm * (c.dy_dtheta * ct - c.y * st);
         let z0_t = c.dy_dtheta * cm;
 
         let d = self.handedness;

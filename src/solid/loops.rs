@@ -114,9 +114,7 @@ impl LoopFrame {
     /// offset of a convex corner).
     pub fn offset_inward(&self, t: f64) -> InnerLoop {
         let m = self.points.len();
-        let mut points: Vec<DVec3> = (0..m)
-            .map(|j| self.points[j] - t * self.normals[j])
-            .collect();
+        let mut points: Vec<DVec3> = (0..m).map(|j| self.points[j] - t * self.normals[j]).collect();
         let mut normals: Vec<DVec3> = self.normals.iter().map(|&n| -n).collect();
         let mut collapsed = Vec::new();
         if let Some(corners) = &self.corners {
@@ -218,11 +216,7 @@ pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t
     };
     for j in 0..m {
         let k = (j + 1) % m;
-        if skip[j]
-            || skip[k]
-            || f.corners
-                .is_some_and(|cs| cs.iter().any(|c| c.j == j || c.j == k))
-        {
+        if skip[j] || skip[k] || f.corners.is_some_and(|cs| cs.iter().any(|c| c.j == j || c.j == k)) {
             continue;
         }
         if !keeps_direction(f.points[j], f.points[k], inner.points[j], inner.points[k]) {
@@ -235,13 +229,11 @@ pub fn offset_fits(surface: &dyn Surface, grid: &Grid, theta: f64, sigma: f64, t
     let stride = (ns / 64).max(1);
     for &s in grid.s[margin..ns - margin].iter().step_by(stride) {
         let (lo, hi) = (surface.eval(s, theta - h), surface.eval(s, theta + h));
-        let (ql, qh) = (
-            lo.p - t * sigma * lo.normal(),
-            hi.p - t * sigma * hi.normal(),
-        );
+        let (ql, qh) = (lo.p - t * sigma * lo.normal(), hi.p - t * sigma * hi.normal());
         if !keeps_direction(lo.p, hi.p, ql, qh) {
             return false;
         }
     }
     true
 }
+

@@ -18,8 +18,8 @@ use std::f64::consts::TAU;
 mod loops;
 mod overlap;
 
-use loops::{LoopFrame, eval_loop};
 pub use overlap::WhorlOverlap;
+use loops::{LoopFrame, eval_loop};
 
 /// Where the inner wall (the shell's cavity) runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,10 +74,7 @@ pub fn build_from_surfaces(
     opts: &TessellationOptions,
 ) -> Result<Solid> {
     if !(thickness_mm.is_finite() && thickness_mm > 0.0) {
-        return Err(Error::spec(
-            "wall.thickness_mm",
-            "must be a positive number",
-        ));
+        return Err(Error::spec("wall.thickness_mm", "must be a positive number"));
     }
     let grid = plan_grid(outer, opts)?;
     let m = grid.loop_len();
@@ -104,11 +101,7 @@ pub fn build_from_surfaces(
         .par_iter()
         .map(|&theta| loops::offset_fits(base, &grid, theta, sigma, thickness_mm))
         .collect();
-    let mut start = (0..=nt)
-        .rev()
-        .take_while(|&i| fits[i])
-        .last()
-        .unwrap_or(nt + 1);
+    let mut start = (0..=nt).rev().take_while(|&i| fits[i]).last().unwrap_or(nt + 1);
     if let Some(turns) = inner_turns {
         let t_min = grid.theta[nt] - TAU * turns;
         start = start.max(grid.theta.partition_point(|&t| t < t_min));
@@ -287,7 +280,8 @@ impl Assembly<'_> {
 
     /// Cap centres get the area-weighted normal of their fan.
     fn cap_normals(&self, mesh: &Mesh, normals: &mut [DVec3]) {
-        let first_centre = (self.inner_base as usize) + self.inner_collapse.len() * self.m as usize;
+        let first_centre = (self.inner_base as usize)
+            + self.inner_collapse.len() * self.m as usize;
         let mut acc = vec![DVec3::ZERO; normals.len().saturating_sub(first_centre)];
         if acc.is_empty() {
             return;

@@ -88,10 +88,7 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
         )),
     }
     if args.spec.as_deref() == Some(out.as_path()) {
-        bail!(shellprint::Error::spec(
-            "--output",
-            "would overwrite the spec itself"
-        ));
+        bail!(shellprint::Error::spec("--output", "would overwrite the spec itself"));
     }
     if out.exists() && !args.overwrite {
         bail!(shellprint::Error::spec(

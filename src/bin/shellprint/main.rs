@@ -10,11 +10,7 @@ mod generate;
 mod presets;
 
 #[derive(Parser)]
-#[command(
-    name = "shellprint",
-    version,
-    about = "Seashell mathematics to printed objects"
-)]
+#[command(name = "shellprint", version, about = "Seashell mathematics to printed objects")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
