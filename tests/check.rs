@@ -743,12 +743,27 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("patella.stl");
     let base = [
-        "generate", "--preset", "patella", "--size-mm", "50", "--thickness-mm", "2.0",
-        "--tolerance", "0.02", "--profile", "sandstone-cjp", "-o",
+        "generate",
+        "--preset",
+        "patella",
+        "--size-mm",
+        "50",
+        "--thickness-mm",
+        "2.0",
+        "--tolerance",
+        "0.02",
+        "--profile",
+        "sandstone-cjp",
+        "-o",
     ];
     let out = bin().args(base).arg(&stl).output().unwrap();
     let text = stdout_of(&out);
-    assert_eq!(out.status.code(), Some(1), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(text.contains("FAIL: walls thinner than 3.00 mm"), "{text}");
     assert!(text.contains("             1. "), "regions listed: {text}");
     assert!(text.contains("not written"), "{text}");
@@ -756,7 +771,12 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
 
     let out = bin().args(base).arg(&stl).arg("--fix").output().unwrap();
     let text = stdout_of(&out);
-    assert_eq!(out.status.code(), Some(0), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(
         text.contains("--fix: wall thickened from 2 mm to 3.000 mm (+1.000 mm)"),
         "{text}"
@@ -775,8 +795,17 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
     // The unfixed shell passes an FDM profile (0.8 mm) as it is.
     let out = bin()
         .args([
-            "check", "--preset", "patella", "--size-mm", "50", "--thickness-mm", "2.0",
-            "--tolerance", "0.02", "--profile", "fdm-pla-0.4",
+            "check",
+            "--preset",
+            "patella",
+            "--size-mm",
+            "50",
+            "--thickness-mm",
+            "2.0",
+            "--tolerance",
+            "0.02",
+            "--profile",
+            "fdm-pla-0.4",
         ])
         .output()
         .unwrap();
@@ -791,8 +820,15 @@ fn force_writes_a_failing_shell_and_says_so() {
     let html = dir.path().join("p.html");
     let out = bin()
         .args([
-            "generate", "--preset", "patella", "--tolerance", "0.02", "--profile", "sandstone-cjp",
-            "--force", "--report",
+            "generate",
+            "--preset",
+            "patella",
+            "--tolerance",
+            "0.02",
+            "--profile",
+            "sandstone-cjp",
+            "--force",
+            "--report",
         ])
         .arg(&html)
         .arg("-o")
@@ -801,12 +837,24 @@ fn force_writes_a_failing_shell_and_says_so() {
         .unwrap();
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
-    assert!(text.contains("--force: writing the file although it fails the sandstone-cjp check"), "{text}");
+    assert!(
+        text.contains("--force: writing the file although it fails the sandstone-cjp check"),
+        "{text}"
+    );
     assert!(stl.exists() && html.exists());
     // Unknown profile for generate: bad input, nothing written.
     let other = dir.path().join("q.stl");
     let out = bin()
-        .args(["generate", "--preset", "patella", "--tolerance", "0.02", "--profile", "granite", "-o"])
+        .args([
+            "generate",
+            "--preset",
+            "patella",
+            "--tolerance",
+            "0.02",
+            "--profile",
+            "granite",
+            "-o",
+        ])
         .arg(&other)
         .output()
         .unwrap();
@@ -823,11 +871,16 @@ fn generated_solid_is_checked_with_its_analytic_normals() {
         &shellprint::tessellate::TessellationOptions::from_spec(&spec),
     )
     .unwrap();
-    let r = check::check_solid(&solid, &load("hp-mjf-color"), &CheckOptions::new("patella")).unwrap();
+    let r =
+        check::check_solid(&solid, &load("hp-mjf-color"), &CheckOptions::new("patella")).unwrap();
     assert_eq!(r.thickness.normals, "analytic");
     assert!(r.watertight.ok, "{:?}", r.watertight.findings.first());
     // The wall is built at the spec's thickness along the exact normal.
     let t = spec.wall.thickness_mm;
-    assert!((r.thickness.p50_mm.unwrap() - t).abs() < 0.01 * t, "{:?}", r.thickness);
+    assert!(
+        (r.thickness.p50_mm.unwrap() - t).abs() < 0.01 * t,
+        "{:?}",
+        r.thickness
+    );
     assert!(r.pass, "{}", r.summary());
 }

@@ -156,7 +156,7 @@ impl Bvh {
         let mut t_best = t_max;
         let mut stack = Stack::new();
         let mut node = 0usize;
-        slab(&self.nodes[0].bounds, origin, inv, t_best)?;
+        slab(&self.nodes[0].bounds, origin, inv, t_min, t_best)?;
         loop {
             let nd = &self.nodes[node];
             if nd.count > 0 {
@@ -176,8 +176,8 @@ impl Bvh {
                 }
             } else {
                 let (l, r) = (node + 1, node + nd.a as usize);
-                let tl = slab(&self.nodes[l].bounds, origin, inv, t_best);
-                let tr = slab(&self.nodes[r].bounds, origin, inv, t_best);
+                let tl = slab(&self.nodes[l].bounds, origin, inv, t_min, t_best);
+                let tr = slab(&self.nodes[r].bounds, origin, inv, t_min, t_best);
                 match (tl, tr) {
                     (Some(a), Some(b)) => {
                         let (near, far) = if a <= b { (l, r) } else { (r, l) };
@@ -202,7 +202,7 @@ impl Bvh {
                     return best;
                 };
                 let cand = cand as usize;
-                if slab(&self.nodes[cand].bounds, origin, inv, t_best).is_some() {
+                if slab(&self.nodes[cand].bounds, origin, inv, t_min, t_best).is_some() {
                     node = cand;
                     break;
                 }
@@ -220,7 +220,7 @@ impl Bvh {
         while let Some(node) = stack.pop() {
             let node = node as usize;
             let nd = &self.nodes[node];
-            if slab(&nd.bounds, origin, inv, f64::INFINITY).is_none() {
+            if slab(&nd.bounds, origin, inv, 0.0, f64::INFINITY).is_none() {
                 continue;
             }
             if nd.count > 0 {
@@ -484,14 +484,15 @@ fn safe_inverse(dir: DVec3) -> DVec3 {
 /// a box corner is not lost.
 const SLAB_SLACK: f64 = 1.0 + 2.0 * (3.0 * f64::EPSILON / 2.0) / (1.0 - 3.0 * f64::EPSILON / 2.0);
 
-/// Entry distance of the ray into the closed box, if it enters before `t_max`.
+/// Entry distance of the ray into the closed box, if its stretch inside
+/// overlaps `[t_min, t_max]`.
 #[inline]
-fn slab(b: &Aabb, o: DVec3, inv: DVec3, t_max: f64) -> Option<f64> {
+fn slab(b: &Aabb, o: DVec3, inv: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
     let ta = (b.min - o) * inv;
     let tb = (b.max - o) * inv;
     let near = ta.min(tb);
     let far = ta.max(tb);
-    let t0 = near.x.max(near.y).max(near.z).max(0.0);
+    let t0 = near.x.max(near.y).max(near.z).max(t_min);
     let t1 = (far.x.min(far.y).min(far.z) * SLAB_SLACK).min(t_max);
     (t0 <= t1).then_some(t0)
 }

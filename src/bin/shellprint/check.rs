@@ -56,6 +56,17 @@ pub struct CheckArgs {
     /// Also write an HTML report with a picture to this file.
     #[arg(long, value_name = "FILE.html")]
     pub report: Option<PathBuf>,
+
+    /// Print the time of each stage on stderr.
+    #[arg(long)]
+    pub timings: bool,
+}
+
+fn print_timings(t: &check::report::Timings, load_s: f64) {
+    eprintln!(
+        "timings: load/build {load_s:.3} s, bvh {:.3} s, watertight + self-intersection {:.3} s, thickness {:.3} s, overhang {:.3} s",
+        t.bvh_s, t.watertight_s, t.thickness_s, t.overhang_s
+    );
 }
 
 pub fn parse_orient(s: &str) -> Result<Orient> {
@@ -92,13 +103,18 @@ fn build(spec: &ShellSpec) -> Result<Solid> {
 pub fn run(args: &CheckArgs) -> Result<ExitCode> {
     let profile = check::profile::load(&args.profile)?;
     let orient = parse_orient(&args.orient)?;
+    let clock = std::time::Instant::now();
     if let Some(file) = &args.file {
         let mesh = check::input::load_mesh(file)?;
+        let load_s = clock.elapsed().as_secs_f64();
         let opts = CheckOptions {
             input: file.display().to_string(),
             orient,
         };
         let report = check::check_mesh(&mesh, None, &profile, &opts)?;
+        if args.timings {
+            print_timings(&report.timings, load_s);
+        }
         return emit(&report, &mesh, args.json, args.report.as_deref());
     }
     let mut spec = crate::generate::load_spec(args.spec.as_deref(), args.preset.as_deref())?;
@@ -113,11 +129,15 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
     }
     spec.validate()?;
     let solid = build(&spec)?;
+    let load_s = clock.elapsed().as_secs_f64();
     let opts = CheckOptions {
         input: label(&spec, args.preset.as_deref(), args.spec.as_deref()),
         orient,
     };
     let report = check::check_solid(&solid, &profile, &opts)?;
+    if args.timings {
+        print_timings(&report.timings, load_s);
+    }
     emit(&report, &solid.mesh, args.json, args.report.as_deref())
 }
 
