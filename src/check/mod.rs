@@ -36,6 +36,9 @@ pub const MAX_FINDINGS_PER_KIND: usize = 100;
 pub const MAX_REGIONS: usize = 20;
 /// Rays ignore hits closer than this fraction of the part's diagonal.
 pub const RAY_T_MIN_REL: f64 = 1e-9;
+/// How far (fraction of the part's diagonal) the outward ray looks for the
+/// surface of another part a vertex may be buried in (overlapping whorls).
+pub const BURIED_PROBE_REL: f64 = 0.1;
 /// A wall counts as thin below the profile's minimum less this, so chordal
 /// error of a tessellation built exactly at the minimum does not fail it.
 pub const THIN_TOLERANCE_MM: f64 = 0.01;

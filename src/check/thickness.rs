@@ -4,7 +4,7 @@
 //! regions thinner than the profile's minimum, with their area and place.
 
 use super::bvh::Bvh;
-use super::{MAX_REGIONS, RAY_T_MIN_REL, THIN_TOLERANCE_MM};
+use super::{BURIED_PROBE_REL, MAX_REGIONS, RAY_T_MIN_REL, THIN_TOLERANCE_MM};
 use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -151,6 +151,7 @@ pub fn measure(
         .map(|(lo, hi)| (hi - lo).length())
         .unwrap_or(1.0);
     let t_min = RAY_T_MIN_REL * diag;
+    let probe_range = BURIED_PROBE_REL * diag;
 
     let per_vertex: Vec<f64> = (0..mesh.positions.len())
         .into_par_iter()
@@ -179,7 +180,9 @@ pub fn measure(
             }
             // Overlapping parts: a vertex whose outward ray first leaves
             // material lies inside another part, not on the printed surface.
-            if let Some(h) = bvh.closest_hit(p, n, t_min, f64::INFINITY, skip)
+            // (Looked for within `probe_range`: one buried deeper is measured
+            // as if on the surface, which can only make its wall thinner.)
+            if let Some(h) = bvh.closest_hit(p, n, t_min, probe_range, skip)
                 && facing(h.triangle, n) > 0.0
             {
                 return BURIED;
