@@ -884,3 +884,57 @@ fn generated_solid_is_checked_with_its_analytic_normals() {
     );
     assert!(r.pass, "{}", r.summary());
 }
+
+#[test]
+fn spec_file_and_a_users_own_profile_file() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/shells/diodora.toml");
+    let out = bin()
+        .args([
+            "check",
+            "--tolerance",
+            "0.02",
+            "--profile",
+            "hp-mjf-color",
+            "--json",
+            "--spec",
+        ])
+        .arg(&spec)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        stdout_of(&out),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        v["input"].as_str().unwrap().contains("diodora.toml"),
+        "{}",
+        v["input"]
+    );
+    assert_eq!(v["thickness"]["normals"], "analytic");
+    assert_eq!(v["profile"]["name"], "hp-mjf-color");
+
+    // The same shell against the user's own profile with a 5 mm minimum.
+    let dir = tempfile::tempdir().unwrap();
+    let mine = dir.path().join("my-printer.toml");
+    std::fs::write(
+        &mine,
+        "name = \"my-printer\"\nprocess = \"material-jetting\"\nmin_wall_mm = 5.0\n\
+         [build_volume]\nx_mm = 100.0\ny_mm = 100.0\nz_mm = 100.0\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["check", "--tolerance", "0.02", "--spec"])
+        .arg(&spec)
+        .arg("--profile")
+        .arg(&mine)
+        .output()
+        .unwrap();
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.contains("checked for my-printer"), "{text}");
+    assert!(text.contains("thinner than 5.00 mm"), "{text}");
+}
