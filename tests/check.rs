@@ -938,3 +938,37 @@ fn spec_file_and_a_users_own_profile_file() {
     assert!(text.contains("checked for my-printer"), "{text}");
     assert!(text.contains("thinner than 5.00 mm"), "{text}");
 }
+
+#[test]
+fn narrow_gap_between_parts_is_reported_where_it_is() {
+    // Two spheres of radius 10 with 0.5 mm of air between them at x = 10.25.
+    let mut m = scaled(icosphere(4), 10.0, DVec3::new(0.0, 0.0, 10.0));
+    m.append(&scaled(icosphere(4), 10.0, DVec3::new(20.5, 0.0, 10.0)));
+    let r = run_check(&m, &load("fdm-pla-0.4"), Orient::AsIs);
+    let t = &r.thickness;
+    let g = t.gap_min_mm.expect("a gap");
+    assert!((g - 0.5).abs() < 0.01, "{g}");
+    let at = t.gap_min_at_mm.unwrap();
+    assert!(
+        (at[0] - 10.0).abs() < 0.01 || (at[0] - 10.5).abs() < 0.01,
+        "{at:?}"
+    );
+    assert!(t.narrow_gap_vertices >= 2);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("gap narrower than 0.80 mm")),
+        "{:?}",
+        r.warnings
+    );
+    // A warning only; 1 mm apart is no narrow gap for a 0.8 mm minimum.
+    assert!(r.pass, "{}", r.summary());
+    let mut far = scaled(icosphere(4), 10.0, DVec3::new(0.0, 0.0, 10.0));
+    far.append(&scaled(icosphere(4), 10.0, DVec3::new(21.0, 0.0, 10.0)));
+    assert_eq!(
+        run_check(&far, &load("fdm-pla-0.4"), Orient::AsIs)
+            .thickness
+            .gap_min_mm,
+        None
+    );
+}

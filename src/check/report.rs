@@ -190,6 +190,15 @@ impl Report {
                 t.min_at_mm.map(pt).unwrap_or_default(),
             ));
         }
+        if let (Some(g), Some(at)) = (t.gap_min_mm, t.gap_min_at_mm) {
+            warnings.push(format!(
+                "{} vertices face another part across a gap narrower than {} mm (narrowest {} mm at {})",
+                t.narrow_gap_vertices,
+                mm(p.profile.min_wall_mm),
+                mm(g),
+                pt(at)
+            ));
+        }
         if t.buried_vertices > 0 {
             warnings.push(format!(
                 "{} vertices lie inside another part of the solid (not measured)",

@@ -108,6 +108,12 @@ pub struct Thickness {
     pub p50_mm: Option<f64>,
     pub below_min_vertices: usize,
     pub below_min_area_mm2: f64,
+    /// Vertices facing another part of the surface across an air gap
+    /// narrower than the minimum wall (touching whorls: fused powder,
+    /// bridged strands); a warning, not a failure.
+    pub narrow_gap_vertices: usize,
+    pub gap_min_mm: Option<f64>,
+    pub gap_min_at_mm: Option<[f64; 3]>,
     /// All regions below the minimum; `regions` lists the largest ones.
     pub region_count: usize,
     pub regions: Vec<ThinRegion>,
@@ -153,19 +159,22 @@ pub fn measure(
     let t_min = RAY_T_MIN_REL * diag;
     let probe_range = BURIED_PROBE_REL * diag;
 
-    let per_vertex: Vec<f64> = (0..mesh.positions.len())
+    // Narrow gaps (e.g. between touching whorls) are looked for up to the
+    // minimum wall along the outward normal.
+    let gap_range = min_wall_mm;
+    let (per_vertex, gaps): (Vec<f64>, Vec<f64>) = (0..mesh.positions.len())
         .into_par_iter()
         .map(|v| {
             let faces = vf.of(v);
             if faces.is_empty() {
-                return f64::NAN;
+                return (f64::NAN, f64::NAN);
             }
             let n = match exact.map(|e| e[v]) {
                 Some(e) if e.length_squared() > 0.25 => e.normalize(),
                 _ => mesh_normals[v],
             };
             if n == DVec3::ZERO {
-                return f64::NAN;
+                return (f64::NAN, f64::NAN);
             }
             let p = mesh.positions[v];
             let skip = |t: u32| faces.contains(&t);
@@ -173,19 +182,31 @@ pub fn measure(
                 let [a, b, c] = mesh.triangle(t as usize);
                 (b - a).cross(c - a).dot(dir)
             };
+            // Outward: the air gap to another part facing this one, and (with
+            // overlapping parts) whether this vertex is buried in another
+            // part: its outward ray first leaves material. Buried vertices
+            // are looked for within `probe_range`; one buried deeper is
+            // measured as if on the surface, which can only make it thinner.
+            let reach = if union {
+                probe_range.max(gap_range)
+            } else {
+                gap_range
+            };
+            let mut gap = f64::NAN;
+            if let Some(h) = bvh.closest_hit(p, n, t_min, reach, skip) {
+                if facing(h.triangle, n) > 0.0 {
+                    if union {
+                        return (BURIED, f64::NAN);
+                    }
+                } else if h.t < gap_range {
+                    gap = h.t;
+                }
+            }
             if !union {
-                return bvh
+                let t = bvh
                     .closest_hit(p, -n, t_min, f64::INFINITY, skip)
                     .map_or(f64::NAN, |h| h.t);
-            }
-            // Overlapping parts: a vertex whose outward ray first leaves
-            // material lies inside another part, not on the printed surface.
-            // (Looked for within `probe_range`: one buried deeper is measured
-            // as if on the surface, which can only make its wall thinner.)
-            if let Some(h) = bvh.closest_hit(p, n, t_min, probe_range, skip)
-                && facing(h.triangle, n) > 0.0
-            {
-                return BURIED;
+                return (t, gap);
             }
             // Walk inward through the union: +1 entering a part, −1 leaving;
             // the wall ends where the winding number drops to zero.
@@ -193,17 +214,25 @@ pub fn measure(
             let mut from = t_min;
             for _ in 0..MAX_UNION_CROSSINGS {
                 let Some(h) = bvh.closest_hit(p, -n, from, f64::INFINITY, skip) else {
-                    return f64::NAN;
+                    return (f64::NAN, gap);
                 };
                 winding += if facing(h.triangle, -n) > 0.0 { -1 } else { 1 };
                 if winding <= 0 {
-                    return h.t;
+                    return (h.t, gap);
                 }
                 from = h.t + t_min.max(h.t * 1e-12);
             }
-            f64::NAN
+            (f64::NAN, gap)
         })
+        .unzip();
+    let narrow: Vec<(f64, usize)> = gaps
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| g.is_finite())
+        .map(|(v, &g)| (g, v))
         .collect();
+    let narrow_gap_vertices = narrow.len();
+    let gap_min = narrow.iter().copied().min_by(|a, b| a.0.total_cmp(&b.0));
 
     let mut measured: Vec<(f64, u32)> = per_vertex
         .iter()
@@ -256,6 +285,9 @@ pub fn measure(
         p50_mm: pct(0.5),
         below_min_vertices,
         below_min_area_mm2,
+        narrow_gap_vertices,
+        gap_min_mm: gap_min.map(|g| g.0),
+        gap_min_at_mm: gap_min.map(|g| mesh.positions[g.1].to_array()),
         region_count,
         regions,
     };
