@@ -210,89 +210,6 @@ impl Bvh {
         }
     }
 
-    /// Closest hits on both sides of `origin` along the line `origin + t·dir`
-    /// in one traversal: forward with `t_min < t < fwd_max`, backward with
-    /// `t_min < −t < back_max` (returned with its distance, positive).
-    /// Triangles for which `skip` is true are ignored.
-    pub fn closest_hits_line(
-        &self,
-        origin: DVec3,
-        dir: DVec3,
-        t_min: f64,
-        fwd_max: f64,
-        back_max: f64,
-        skip: impl Fn(u32) -> bool,
-    ) -> (Option<Hit>, Option<Hit>) {
-        let (mut fwd, mut back) = (None::<Hit>, None::<Hit>);
-        if self.is_empty() {
-            return (fwd, back);
-        }
-        let inv = safe_inverse(dir);
-        let (mut fwd_best, mut back_best) = (fwd_max, back_max);
-        let wanted = |(t0, t1): (f64, f64), fwd_best: f64, back_best: f64| {
-            // Rounding allowance as in `slab`, for either sign.
-            let slack = (t0.abs() + t1.abs()) * (SLAB_SLACK - 1.0);
-            t0 <= t1 + slack
-                && ((t1 + slack >= t_min && t0 <= fwd_best)
-                    || (t0 <= -t_min && t1 + slack >= -back_best))
-        };
-        let mut stack = Stack::new();
-        stack.push(0);
-        while let Some(node) = stack.pop() {
-            let node = node as usize;
-            let nd = &self.nodes[node];
-            if !wanted(line_slab(&nd.bounds, origin, inv), fwd_best, back_best) {
-                continue;
-            }
-            if nd.count > 0 {
-                let first = nd.a as usize;
-                for k in first..first + nd.count as usize {
-                    let id = self.order[k];
-                    if skip(id) {
-                        continue;
-                    }
-                    let Some(t) = intersect(&self.tri[k], origin, dir, EDGE_EPS) else {
-                        continue;
-                    };
-                    if t > t_min && t < fwd_best {
-                        fwd_best = t;
-                        fwd = Some(Hit { t, triangle: id });
-                    } else if -t > t_min && -t < back_best {
-                        back_best = -t;
-                        back = Some(Hit {
-                            t: -t,
-                            triangle: id,
-                        });
-                    }
-                }
-            } else {
-                // Nearer child (from the origin, either way) on top.
-                let (l, r) = (node + 1, node + nd.a as usize);
-                let gap = |(t0, t1): (f64, f64)| {
-                    if t0 > 0.0 {
-                        t0
-                    } else if t1 < 0.0 {
-                        -t1
-                    } else {
-                        0.0
-                    }
-                };
-                let (gl, gr) = (
-                    gap(line_slab(&self.nodes[l].bounds, origin, inv)),
-                    gap(line_slab(&self.nodes[r].bounds, origin, inv)),
-                );
-                if gl <= gr {
-                    stack.push(r as u32);
-                    stack.push(l as u32);
-                } else {
-                    stack.push(l as u32);
-                    stack.push(r as u32);
-                }
-            }
-        }
-        (fwd, back)
-    }
-
     /// Calls `f` with every hit at `t > 0` along the ray, in no order.
     pub fn for_each_hit(&self, origin: DVec3, dir: DVec3, mut f: impl FnMut(Hit)) {
         if self.is_empty() {
@@ -578,17 +495,6 @@ fn slab(b: &Aabb, o: DVec3, inv: DVec3, t_min: f64, t_max: f64) -> Option<f64> {
     let t0 = near.x.max(near.y).max(near.z).max(t_min);
     let t1 = (far.x.min(far.y).min(far.z) * SLAB_SLACK).min(t_max);
     (t0 <= t1).then_some(t0)
-}
-
-/// Where the line `o + t·dir` is inside the box: `(t_enter, t_exit)`,
-/// empty when `t_enter > t_exit`.
-#[inline]
-fn line_slab(b: &Aabb, o: DVec3, inv: DVec3) -> (f64, f64) {
-    let ta = (b.min - o) * inv;
-    let tb = (b.max - o) * inv;
-    let near = ta.min(tb);
-    let far = ta.max(tb);
-    (near.x.max(near.y).max(near.z), far.x.min(far.y).min(far.z))
 }
 
 /// Möller–Trumbore; `tri` is (vertex 0, edge 1, edge 2). Distance along `dir`.
@@ -965,38 +871,6 @@ mod tests {
             }
         }
         assert_eq!(got, want);
-    }
-
-    #[test]
-    fn line_query_finds_both_sides_like_two_rays() {
-        let mut m = grid(10);
-        let other = grid(10);
-        let base = m.positions.len() as u32;
-        m.positions.extend(
-            other
-                .positions
-                .iter()
-                .map(|p| *p + DVec3::new(0.0, 0.0, 3.0)),
-        );
-        m.triangles
-            .extend(other.triangles.iter().map(|t| t.map(|v| v + base)));
-        let bvh = Bvh::build(&m);
-        for k in 0..200 {
-            let o = DVec3::new(
-                (k as f64 * 0.618_033_988_7).fract() * 10.0,
-                (k as f64 * 0.414_213_562_3).fract() * 10.0,
-                1.0,
-            );
-            let d = DVec3::new(0.05, -0.02, 1.0).normalize();
-            let (f, b) = bvh.closest_hits_line(o, d, 0.0, f64::INFINITY, 5.0, |_| false);
-            let f2 = bvh.closest_hit(o, d, 0.0, f64::INFINITY, |_| false);
-            let b2 = bvh.closest_hit(o, -d, 0.0, 5.0, |_| false);
-            assert_eq!(f.map(|h| h.t), f2.map(|h| h.t));
-            assert_eq!(b.map(|h| h.t), b2.map(|h| h.t));
-            if let (Some(f), Some(b)) = (f, b) {
-                assert!((f.t * d.z - 2.0).abs() < 1e-9 && (b.t * d.z - 1.0).abs() < 1e-9);
-            }
-        }
     }
 
     #[test]

@@ -187,25 +187,26 @@ pub fn measure(
             // part: its outward ray first leaves material. Buried vertices
             // are looked for within `probe_range`; one buried deeper is
             // measured as if on the surface, which can only make it thinner.
+            let reach = if union {
+                probe_range.max(gap_range)
+            } else {
+                gap_range
+            };
             let mut gap = f64::NAN;
-            if !union {
-                // One traversal for both: inward to the other wall, outward
-                // (backward) to a facing part across a gap.
-                let (inward, outward) =
-                    bvh.closest_hits_line(p, -n, t_min, f64::INFINITY, gap_range, skip);
-                if let Some(h) = outward
-                    && facing(h.triangle, n) < 0.0
-                {
-                    gap = h.t;
-                }
-                return (inward.map_or(f64::NAN, |h| h.t), gap);
-            }
-            if let Some(h) = bvh.closest_hit(p, n, t_min, probe_range.max(gap_range), skip) {
+            if let Some(h) = bvh.closest_hit(p, n, t_min, reach, skip) {
                 if facing(h.triangle, n) > 0.0 {
-                    return (BURIED, f64::NAN);
+                    if union {
+                        return (BURIED, f64::NAN);
+                    }
                 } else if h.t < gap_range {
                     gap = h.t;
                 }
+            }
+            if !union {
+                let t = bvh
+                    .closest_hit(p, -n, t_min, f64::INFINITY, skip)
+                    .map_or(f64::NAN, |h| h.t);
+                return (t, gap);
             }
             // Walk inward through the union: +1 entering a part, −1 leaving;
             // the wall ends where the winding number drops to zero.
