@@ -7,9 +7,11 @@
 pub mod atomic;
 pub mod check;
 pub mod error;
+pub mod gcode;
 pub mod geometry;
 pub mod mesh;
 pub mod presets;
+pub mod send;
 pub mod solid;
 pub mod spec;
 pub mod stl;

@@ -8,9 +8,14 @@ use std::process::ExitCode;
 mod check;
 mod generate;
 mod presets;
+mod send;
 
 #[derive(Parser)]
-#[command(name = "shellprint", version, about = "Seashell mathematics to printed objects")]
+#[command(
+    name = "shellprint",
+    version,
+    about = "Seashell mathematics to printed objects"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -22,6 +27,10 @@ enum Command {
     Generate(generate::GenerateArgs),
     /// List the shell presets (and other named profiles).
     Presets,
+    /// Stream a G-code file to a Marlin printer over serial (or `--port mock`).
+    Send(Box<send::SendArgs>),
+    /// List serial ports.
+    Ports,
     /// Check printability against a printer profile (exit 0 pass, 1 fail, 2 bad input).
     Check(check::CheckArgs),
 }
@@ -44,10 +53,12 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result: anyhow::Result<ExitCode> = match &cli.command {
-        Command::Generate(args) => generate::run(args),
+    let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Generate(args) => generate::run(&args),
         Command::Presets => presets::run(),
-        Command::Check(args) => check::run(args),
+        Command::Send(args) => send::run(*args),
+        Command::Ports => send::ports(),
+        Command::Check(args) => check::run(&args),
     };
     match result {
         Ok(code) => code,
