@@ -972,3 +972,40 @@ fn narrow_gap_between_parts_is_reported_where_it_is() {
         None
     );
 }
+
+#[test]
+fn fdm_profile_machine_table_reads_in_the_senders_lint() {
+    // The serial sender reads `[machine]` of the same file by path.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/printers/fdm-pla-0.4.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let limits =
+        shellprint::gcode::lint::MachineLimits::from_profile_toml(&text, "fdm-pla-0.4.toml")
+            .unwrap();
+    let m = load("fdm-pla-0.4").machine.unwrap();
+    assert_eq!(
+        (
+            limits.max_hotend_c,
+            limits.max_bed_c,
+            limits.bed_x_mm,
+            limits.bed_y_mm,
+            limits.bed_z_mm,
+            limits.baud
+        ),
+        (
+            m.max_hotend_c,
+            m.max_bed_c,
+            m.bed_x_mm,
+            m.bed_y_mm,
+            m.bed_z_mm,
+            m.baud
+        )
+    );
+    for name in profile::names() {
+        let p = load(name);
+        assert_eq!(
+            p.process == profile::Process::Fdm,
+            p.machine.is_some(),
+            "{name}"
+        );
+    }
+}
