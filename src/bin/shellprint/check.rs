@@ -201,6 +201,9 @@ pub struct EnforceArgs {
 
 /// Most rebuilds `--fix` tries before giving up.
 const FIX_ROUNDS: usize = 4;
+/// `--fix` thickens the wall to at most this many times the profile's
+/// minimum: thinner spots that remain are the shape's own (a sharp apex).
+const FIX_MAX_WALLS: f64 = 2.0;
 
 /// Runs the check for `generate`. Returns the spec and solid to write, or
 /// `None` when the file must not be written (exit 1; the report is printed).
@@ -222,12 +225,13 @@ pub fn enforce(
     let mut report = check::check_solid(&solid, &profile, &opts(&spec))?;
     if !report.pass && args.fix && !report.thickness.ok() {
         let original = spec.wall.thickness_mm;
+        let cap = original.max(FIX_MAX_WALLS * profile.min_wall_mm);
         for _ in 0..FIX_ROUNDS {
-            if report.thickness.ok() {
+            if report.thickness.ok() || spec.wall.thickness_mm >= cap {
                 break;
             }
             // Up to the next micrometre, so float noise does not add one.
-            let next = thicker_wall(&spec, &profile, &report);
+            let next = thicker_wall(&spec, &profile, &report).min(cap);
             spec.wall.thickness_mm = ((next * 1000.0 - 1e-6).ceil()) / 1000.0;
             spec.validate()?;
             solid = build(&spec)?;
@@ -257,14 +261,16 @@ pub fn enforce(
         );
         return Ok(Some((spec, solid)));
     }
-    println!(
-        "not written: the shell fails the {} check{}; --force writes it anyway",
-        profile.name,
-        if report.thickness.ok() || args.fix {
-            ""
-        } else {
-            " (--fix thickens thin walls)"
+    let hint = match (report.thickness.ok(), args.fix) {
+        (true, _) => "",
+        (false, false) => " (--fix thickens thin walls)",
+        (false, true) => {
+            " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)"
         }
+    };
+    println!(
+        "not written: the shell fails the {} check{hint}; --force writes it anyway",
+        profile.name
     );
     Ok(None)
 }
