@@ -129,17 +129,25 @@ pub fn analyse(mesh: &Mesh, bvh: &Bvh) -> (Watertight, TriangleFlags) {
         });
     }
 
-    // Duplicated faces: same three vertices, in any order.
-    let mut keys: Vec<([u32; 3], u32)> = mesh
-        .triangles
-        .par_iter()
-        .enumerate()
-        .map(|(i, t)| {
-            let mut k = *t;
-            k.sort_unstable();
-            (k, i as u32)
-        })
-        .collect();
+    // Duplicated faces: same three vertices, in any order. In one closed,
+    // oriented shell of more than two faces there can be none (a face and
+    // its copy would use up all three of their edges, closing a shell of
+    // two), so the sort is skipped there.
+    let may_have_duplicates =
+        !topo.is_closed_oriented() || topo.components > 1 || mesh.triangles.len() <= 2;
+    let mut keys: Vec<([u32; 3], u32)> = if may_have_duplicates {
+        mesh.triangles
+            .par_iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let mut k = *t;
+                k.sort_unstable();
+                (k, i as u32)
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     keys.par_sort_unstable();
     let mut duplicate_faces = 0;
     for w in keys.windows(2) {
