@@ -11,6 +11,9 @@ use glam::DVec3;
 
 /// Most triangles in a leaf.
 const LEAF_MAX: usize = 4;
+/// Leaf boxes cached by the self-overlap traversal (leaves hold at most
+/// `2 * LEAF_MAX`; larger ones, from coincident centroids, take the slow path).
+const LEAF_BOXES: usize = 2 * LEAF_MAX;
 /// Nodes with at most this many triangles split at the spatial median.
 const SAH_MIN: usize = 2048;
 /// SAH bins per axis.
@@ -407,9 +410,34 @@ impl Bvh {
         }
         if na.count > 0 && nb.count > 0 {
             let (fa, fb) = (na.a as usize, nb.a as usize);
+            let nb_count = nb.count as usize;
+            if nb_count > LEAF_BOXES {
+                for k in fa..fa + na.count as usize {
+                    for l in fb..fb + nb_count {
+                        self.emit(k, l, test, out);
+                    }
+                }
+                return;
+            }
+            // Boxes of the second leaf once; each of the first tested
+            // against the second leaf's box before its triangles.
+            let mut boxes = [Aabb::EMPTY; LEAF_BOXES];
+            for (i, b) in boxes.iter_mut().take(nb_count).enumerate() {
+                *b = self.slot_box(fb + i);
+            }
             for k in fa..fa + na.count as usize {
-                for l in fb..fb + nb.count as usize {
-                    self.emit(k, l, test, out);
+                let kb = self.slot_box(k);
+                if !kb.overlaps(&nb.bounds) {
+                    continue;
+                }
+                for (i, lb) in boxes.iter().take(nb_count).enumerate() {
+                    if kb.overlaps(lb) {
+                        let (x, y) = (self.order[k], self.order[fb + i]);
+                        let (x, y) = (x.min(y), x.max(y));
+                        if test(x, y) {
+                            out.push((x, y));
+                        }
+                    }
                 }
             }
         } else if self.open_second(a, b) {
