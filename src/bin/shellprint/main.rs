@@ -5,6 +5,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod check;
 mod generate;
 mod presets;
 mod send;
@@ -30,6 +31,8 @@ enum Command {
     Send(Box<send::SendArgs>),
     /// List serial ports.
     Ports,
+    /// Check printability against a printer profile (exit 0 pass, 1 fail, 2 bad input).
+    Check(check::CheckArgs),
 }
 
 /// Exit codes, as documented in the README.
@@ -55,6 +58,7 @@ fn main() -> ExitCode {
         Command::Presets => presets::run(),
         Command::Send(args) => send::run(*args),
         Command::Ports => send::ports(),
+        Command::Check(args) => check::run(&args),
     };
     match result {
         Ok(code) => code,
