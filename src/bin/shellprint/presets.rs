@@ -12,5 +12,12 @@ pub fn run() -> Result<ExitCode> {
             .unwrap_or_default();
         println!("  {name:<22} {description}");
     }
+    println!("\nPrinter profiles (shellprint check --profile NAME, or a path to your own TOML):");
+    for name in shellprint::check::profile::names() {
+        let description = shellprint::check::profile::load(name)
+            .map(|p| format!("{} (minimum wall {} mm)", p.description, p.min_wall_mm))
+            .unwrap_or_default();
+        println!("  {name:<22} {description}");
+    }
     Ok(ExitCode::SUCCESS)
 }
