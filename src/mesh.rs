@@ -107,10 +107,11 @@ impl Mesh {
         );
     }
 
-    /// Edge topology by vertex index: sorts directed half-edges, so it runs in
-    /// O(n log n) and needs no hash map for meshes of millions of triangles.
-    pub fn topology(&self) -> Topology {
-        // Half-edge key: (min, max, direction bit, face).
+    /// Every half-edge as (lower vertex, higher vertex, whether it runs
+    /// low → high, face), sorted: the two sides of an edge end up adjacent,
+    /// so edge checks run in O(n log n) with no hash map, even for meshes of
+    /// millions of triangles.
+    pub fn sorted_half_edges(&self) -> Vec<(u32, u32, bool, u32)> {
         let mut half: Vec<(u32, u32, bool, u32)> = self
             .triangles
             .par_iter()
@@ -123,6 +124,12 @@ impl Mesh {
             })
             .collect();
         half.par_sort_unstable();
+        half
+    }
+
+    /// Edge topology by vertex index (see [`Mesh::sorted_half_edges`]).
+    pub fn topology(&self) -> Topology {
+        let half = self.sorted_half_edges();
 
         let mut dsu = Dsu::new(self.triangles.len());
         let (mut edges, mut boundary, mut nonmanifold, mut misoriented) = (0, 0, 0, 0);

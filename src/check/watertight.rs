@@ -260,18 +260,7 @@ pub fn analyse(mesh: &Mesh, bvh: &Bvh) -> (Watertight, TriangleFlags) {
 /// Locates open, non-manifold and misoriented edges (same half-edge sort as
 /// `Mesh::topology`) and labels each face with its shell.
 fn locate_edges(mesh: &Mesh) -> (Vec<Finding>, (usize, Vec<u32>)) {
-    let mut half: Vec<(u32, u32, bool, u32)> = mesh
-        .triangles
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(f, t)| {
-            (0..3).map(move |k| {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                (a.min(b), a.max(b), a < b, f as u32)
-            })
-        })
-        .collect();
-    half.par_sort_unstable();
+    let half = mesh.sorted_half_edges();
     let mut parent: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
     fn find(p: &mut [u32], mut x: u32) -> u32 {
         while p[x as usize] != x {
