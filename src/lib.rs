@@ -8,6 +8,7 @@ pub mod atomic;
 pub mod error;
 pub mod geometry;
 pub mod mesh;
+pub mod pattern;
 pub mod stl;
 pub mod tolerances;
 

@@ -2,6 +2,8 @@
 //! library's option structs, prints errors once, and maps them to exit codes
 //! (0 success, 1 printability failure, 2 bad input).
 
+mod pattern;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -13,7 +15,10 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Simulate a pigmentation pattern and write it as a PNG.
+    Pattern(pattern::PatternArgs),
+}
 
 /// Exit codes, as documented in the README.
 pub mod exit {
@@ -33,7 +38,9 @@ fn main() -> ExitCode {
             };
         }
     };
-    let result: anyhow::Result<ExitCode> = match cli.command {};
+    let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Pattern(args) => pattern::run(args),
+    };
     match result {
         Ok(code) => code,
         Err(e) => {

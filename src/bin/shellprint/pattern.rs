@@ -1,0 +1,58 @@
+//! `shellprint pattern`: simulate a pigmentation pattern and write it as a
+//! PNG (aperture along x, growth along y), optionally the raw field as TSV.
+
+use anyhow::Context;
+use clap::Args;
+use shellprint::pattern::{self, ColourMap, PatternSpec, output};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Args)]
+pub struct PatternArgs {
+    /// A spec file with a `[pattern]` table (or the table's contents alone).
+    #[arg(conflicts_with = "preset", required_unless_present = "preset")]
+    spec: Option<PathBuf>,
+    /// A pattern preset (see `shellprint presets`).
+    #[arg(long)]
+    preset: Option<String>,
+    /// Output PNG.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Also write the pigment (activator) field: one row per time step,
+    /// tab-separated.
+    #[arg(long)]
+    raw: Option<PathBuf>,
+    /// Override the spec's random seed.
+    #[arg(long)]
+    seed: Option<u64>,
+}
+
+pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
+    let mut spec = match (&args.preset, &args.spec) {
+        (Some(name), _) => pattern::preset(name)?,
+        (None, Some(path)) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| shellprint::Error::io(path.clone(), e))?;
+            PatternSpec::from_toml_str(&text, &path.display().to_string())?
+        }
+        (None, None) => unreachable!("clap requires a spec or a preset"),
+    };
+    if let Some(seed) = args.seed {
+        spec.seed = seed;
+    }
+    let field = pattern::simulate(&spec)?;
+    let map = ColourMap::new(&spec.colour, &field)?;
+    output::write_png(&args.output, &field, &map, spec.pixel_size)
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    if let Some(raw) = &args.raw {
+        output::write_tsv(raw, &field).with_context(|| format!("writing {}", raw.display()))?;
+    }
+    eprintln!(
+        "pattern: {} cells × {} rows ({} model) → {}",
+        field.max_cells(),
+        field.rows(),
+        spec.model.kind(),
+        args.output.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
