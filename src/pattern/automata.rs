@@ -3,7 +3,9 @@
 
 use super::rng::Rng;
 use super::sim::{Engine, stream};
-use super::spec::{Boundary, CaInit, Elementary as ElementarySpec, MultiState as MultiSpec, PatternSpec};
+use super::spec::{
+    Boundary, CaInit, Elementary as ElementarySpec, MultiState as MultiSpec, PatternSpec,
+};
 
 /// One row update of an elementary automaton: cell i becomes bit
 /// (4·left + 2·centre + right) of `rule`.

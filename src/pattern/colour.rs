@@ -24,10 +24,12 @@ pub fn palette_names() -> Vec<&'static str> {
 
 /// The stops of a named palette.
 pub fn named_palette(name: &str) -> Option<Vec<[u8; 3]>> {
-    PALETTES
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, stops)| stops.iter().map(|s| parse_hex(s).expect("built-in palette")).collect())
+    PALETTES.iter().find(|(n, _)| *n == name).map(|(_, stops)| {
+        stops
+            .iter()
+            .map(|s| parse_hex(s).expect("built-in palette"))
+            .collect()
+    })
 }
 
 /// `#rrggbb` (or `rrggbb`) to bytes.
@@ -128,8 +130,8 @@ impl ColourMap {
         };
         if let (Some(s), Some(w)) = (&self.second, w) {
             let a = quantise(normalise(w, s.range), self.shades) * s.opacity;
-            for k in 0..3 {
-                c[k] += (s.colour[k] as f64 - c[k]) * a;
+            for (ck, &sk) in c.iter_mut().zip(&s.colour) {
+                *ck += (sk as f64 - *ck) * a;
             }
         }
         c.map(|x| x.round().clamp(0.0, 255.0) as u8)
@@ -165,7 +167,11 @@ mod tests {
             ..ColourSpec::default()
         };
         let map = ColourMap::new(&spec, &field).unwrap();
-        let mut seen: Vec<[u8; 3]> = field.row(0).iter().map(|&v| map.colour(v, None, None)).collect();
+        let mut seen: Vec<[u8; 3]> = field
+            .row(0)
+            .iter()
+            .map(|&v| map.colour(v, None, None))
+            .collect();
         seen.dedup();
         assert_eq!(seen.len(), 24);
         assert_eq!(seen[0], [255, 255, 255]);

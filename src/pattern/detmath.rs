@@ -20,10 +20,10 @@ pub fn exp(x: f64) -> f64 {
     }
     let k = (x / LN_2).round();
     // Two-part ln2 for an accurate reduction (Cody–Waite).
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut p = 1.0;
+    let mut p = 0.0;
     let mut term_inv = 1.0;
     let mut acc = [0.0f64; 15];
     // Horner on the Taylor series 1 + r + r²/2! + … + r¹⁴/14!.
@@ -63,13 +63,14 @@ pub fn cos(x: f64) -> f64 {
 }
 
 /// (sin x, cos x). Reduction by multiples of π/2 with a two-part π/2; fine
-/// for the moderate arguments the pattern models use (|x| ≲ 10⁶).
+/// for the moderate arguments the pattern models use (|x| ≲ 10⁵).
 pub fn sincos(x: f64) -> (f64, f64) {
     if !x.is_finite() {
         return (f64::NAN, f64::NAN);
     }
-    const PIO2_HI: f64 = 1.570_796_326_794_896_558e0;
-    const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+    // fdlibm's split of π/2: a 33-bit head (so k·head is exact) and the tail.
+    const PIO2_HI: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+    const PIO2_LO: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
     let k = (x / (PI / 2.0)).round();
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let r2 = r * r;

@@ -44,7 +44,11 @@ impl Field {
     /// Closes the row whose values were just appended.
     pub(crate) fn end_row(&mut self) {
         self.row_start.push(self.values.len());
-        debug_assert!(self.second.as_ref().is_none_or(|s| s.len() == self.values.len()));
+        debug_assert!(
+            self.second
+                .as_ref()
+                .is_none_or(|s| s.len() == self.values.len())
+        );
     }
 
     pub fn rows(&self) -> usize {

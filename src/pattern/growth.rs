@@ -22,6 +22,8 @@ pub const PERIMETER_CHORDS: usize = 256;
 pub struct GrowthMap {
     theta_table: Vec<f64>,
     arc_table_mm: Vec<f64>,
+    /// d(arc)/dθ at the table points, for cubic Hermite interpolation.
+    speed_table: Vec<f64>,
     row_theta: Vec<f64>,
     row_cells: Vec<usize>,
     row_perimeter_mm: Vec<f64>,
@@ -65,7 +67,10 @@ impl GrowthMap {
         let theta_table: Vec<f64> = (0..=m)
             .map(|k| t0 + (t1 - t0) * k as f64 / m as f64)
             .collect();
-        let speed: Vec<f64> = theta_table.iter().map(|&t| centre_speed(surface, t)).collect();
+        let speed: Vec<f64> = theta_table
+            .iter()
+            .map(|&t| centre_speed(surface, t))
+            .collect();
         let h = (t1 - t0) / m as f64;
         let mut arc = Vec::with_capacity(m + 1);
         arc.push(0.0);
@@ -83,6 +88,7 @@ impl GrowthMap {
         let mut map = GrowthMap {
             theta_table,
             arc_table_mm: arc,
+            speed_table: speed,
             row_theta: Vec::with_capacity(rows),
             row_cells: Vec::with_capacity(rows),
             row_perimeter_mm: Vec::with_capacity(rows),
@@ -139,12 +145,30 @@ impl GrowthMap {
 
     /// Arc length of the centre curve from the start to θ, mm (clamped).
     pub fn arc_at_theta_mm(&self, theta: f64) -> f64 {
+        self.arc_and_speed(theta).0
+    }
+
+    /// Cubic Hermite interpolation of the arc table (exact derivatives at
+    /// the nodes), and the interpolated speed.
+    fn arc_and_speed(&self, theta: f64) -> (f64, f64) {
         let t = &self.theta_table;
         let (t0, t1) = (t[0], t[t.len() - 1]);
         let x = ((theta - t0) / (t1 - t0)).clamp(0.0, 1.0) * (t.len() - 1) as f64;
         let k = (x.floor() as usize).min(t.len() - 2);
         let f = x - k as f64;
-        self.arc_table_mm[k] * (1.0 - f) + self.arc_table_mm[k + 1] * f
+        let h = t[k + 1] - t[k];
+        let (p0, p1) = (self.arc_table_mm[k], self.arc_table_mm[k + 1]);
+        let (m0, m1) = (self.speed_table[k] * h, self.speed_table[k + 1] * h);
+        let (f2, f3) = (f * f, f * f * f);
+        let arc = (2.0 * f3 - 3.0 * f2 + 1.0) * p0
+            + (f3 - 2.0 * f2 + f) * m0
+            + (-2.0 * f3 + 3.0 * f2) * p1
+            + (f3 - f2) * m1;
+        let d = (6.0 * f2 - 6.0 * f) * p0
+            + (3.0 * f2 - 4.0 * f + 1.0) * m0
+            + (-6.0 * f2 + 6.0 * f) * p1
+            + (3.0 * f2 - 2.0 * f) * m1;
+        (arc, d / h)
     }
 
     fn theta_at_arc(&self, arc: f64) -> f64 {
@@ -152,7 +176,16 @@ impl GrowthMap {
         let k = a.partition_point(|&x| x < arc).clamp(1, a.len() - 1);
         let (l0, l1) = (a[k - 1], a[k]);
         let f = if l1 > l0 { (arc - l0) / (l1 - l0) } else { 0.0 };
-        self.theta_table[k - 1] + f.clamp(0.0, 1.0) * (self.theta_table[k] - self.theta_table[k - 1])
+        let (lo, hi) = (self.theta_table[k - 1], self.theta_table[k]);
+        let mut th = lo + f.clamp(0.0, 1.0) * (hi - lo);
+        // Newton on the Hermite interpolant, kept inside the interval.
+        for _ in 0..4 {
+            let (v, d) = self.arc_and_speed(th);
+            if d > 0.0 {
+                th = (th - (v - arc) / d).clamp(lo, hi);
+            }
+        }
+        th
     }
 
     /// Fractional pattern row at θ (0 at the apex, rows − 1 at the lip).
@@ -208,7 +241,11 @@ impl SurfacePattern {
     fn u(&self, s: f64) -> f64 {
         let (s0, s1) = self.s_range;
         let u = (s - s0) / (s1 - s0);
-        if self.wrap { u.rem_euclid(1.0) } else { u.clamp(0.0, 1.0) }
+        if self.wrap {
+            u.rem_euclid(1.0)
+        } else {
+            u.clamp(0.0, 1.0)
+        }
     }
 
     fn nearest(&self, s: f64, theta: f64) -> (usize, usize) {
@@ -233,7 +270,10 @@ impl SurfacePattern {
     /// between cells and rows (for relief).
     pub fn value_at(&self, s: f64, theta: f64) -> f64 {
         let rows = self.field.rows();
-        let rf = self.growth.row_at_theta(theta).clamp(0.0, (rows - 1) as f64);
+        let rf = self
+            .growth
+            .row_at_theta(theta)
+            .clamp(0.0, (rows - 1) as f64);
         let r0 = (rf.floor() as usize).min(rows - 1);
         let r1 = (r0 + 1).min(rows - 1);
         let f = rf - r0 as f64;

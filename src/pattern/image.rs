@@ -29,7 +29,9 @@ pub fn read_png(path: &Path) -> Result<Image> {
         .output_buffer_size()
         .ok_or_else(|| bad("image too large".into()))?;
     let mut buf = vec![0; size];
-    let info = reader.next_frame(&mut buf).map_err(|e| bad(e.to_string()))?;
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| bad(e.to_string()))?;
     let (w, h) = (info.width as usize, info.height as usize);
     let ch = match info.color_type {
         png::ColorType::Grayscale => 1,
@@ -43,7 +45,11 @@ pub fn read_png(path: &Path) -> Result<Image> {
         let line = &buf[y * info.line_size..];
         for x in 0..w {
             let p = &line[x * ch..x * ch + ch];
-            rgb.push(if ch < 3 { [p[0]; 3] } else { [p[0], p[1], p[2]] });
+            rgb.push(if ch < 3 {
+                [p[0]; 3]
+            } else {
+                [p[0], p[1], p[2]]
+            });
         }
     }
     if w == 0 || h == 0 {

@@ -30,7 +30,12 @@ pub fn fbm(f: &Fbm, seed: u64, x: f64, y: f64) -> f64 {
     let mut amp = 1.0;
     let mut freq = 1.0 / f.scale;
     for o in 0..f.octaves {
-        sum += amp * value_noise(seed.wrapping_add(o as u64 * 0x1000_0001), x * freq, y * freq);
+        sum += amp
+            * value_noise(
+                seed.wrapping_add(o as u64 * 0x1000_0001),
+                x * freq,
+                y * freq,
+            );
         norm += amp;
         amp *= f.gain;
         freq *= f.lacunarity;

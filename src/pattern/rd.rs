@@ -201,7 +201,7 @@ pub(crate) fn upper_root(f: impl Fn(f64) -> f64, hi: f64) -> Option<f64> {
     const SCAN: usize = 4000;
     let mut x1 = hi;
     let mut f1 = f(x1);
-    if !(f1 < 0.0) {
+    if f1.is_nan() || f1 >= 0.0 {
         return None;
     }
     for k in (0..SCAN).rev() {
@@ -295,7 +295,16 @@ pub(crate) fn as_engine(
         nu: m.nu,
     };
     let ss = as_steady_state(m)?;
-    let mut e = TwoSpecies::new(k, n, ss, m.rho, (m.da, m.ds), spec.dt, spec.dx, spec.boundary);
+    let mut e = TwoSpecies::new(
+        k,
+        n,
+        ss,
+        m.rho,
+        (m.da, m.ds),
+        spec.dt,
+        spec.dx,
+        spec.boundary,
+    );
     e.rate = source_rates(&m.source, m.rho, m.mu, n, seed);
     perturb(&mut e.u, m.init_noise, seed);
     Ok(e)

@@ -92,7 +92,10 @@ pub(crate) fn run(spec: &PatternSpec, cells_per_row: Option<&[usize]>) -> Result
                 spec.rows
             )));
         }
-        if let Some(&bad) = c.iter().find(|&&n| !(3..=super::spec::MAX_CELLS).contains(&n)) {
+        if let Some(&bad) = c
+            .iter()
+            .find(|&&n| !(3..=super::spec::MAX_CELLS).contains(&n))
+        {
             return Err(Error::Geometry(format!(
                 "growth map asks for {bad} cells in a row (accepted 3..={})",
                 super::spec::MAX_CELLS

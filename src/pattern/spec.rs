@@ -531,10 +531,16 @@ impl PatternSpec {
             ));
         }
         if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(err("dt", format!("must be a finite number > 0, got {}", self.dt)));
+            return Err(err(
+                "dt",
+                format!("must be a finite number > 0, got {}", self.dt),
+            ));
         }
         if !(self.dx.is_finite() && self.dx > 0.0) {
-            return Err(err("dx", format!("must be a finite number > 0, got {}", self.dx)));
+            return Err(err(
+                "dx",
+                format!("must be a finite number > 0, got {}", self.dx),
+            ));
         }
         if self.pixel_size < 1 || self.pixel_size > 64 {
             return Err(err(
@@ -669,7 +675,10 @@ impl PatternSpec {
             }
             Model::Elementary(m) => {
                 if m.rule > 255 {
-                    return Err(err("model.rule", format!("must be in 0..=255, got {}", m.rule)));
+                    return Err(err(
+                        "model.rule",
+                        format!("must be in 0..=255, got {}", m.rule),
+                    ));
                 }
                 in_range("model.density", m.density, 0.0, 1.0)?;
                 if m.smooth > self.cells / 2 {
@@ -717,7 +726,10 @@ impl PatternSpec {
             ));
         }
         if c.palette.is_some() && c.gradient.is_some() {
-            return Err(err("colour.gradient", "give either palette or gradient, not both"));
+            return Err(err(
+                "colour.gradient",
+                "give either palette or gradient, not both",
+            ));
         }
         if let Some(p) = &c.palette {
             if super::colour::named_palette(p).is_none() {
@@ -751,7 +763,11 @@ impl PatternSpec {
             if !species.contains(&sp.as_str()) {
                 return Err(err(
                     "colour.species",
-                    format!("`{sp}` is not a species of {}: {}", self.model.kind(), species.join(", ")),
+                    format!(
+                        "`{sp}` is not a species of {}: {}",
+                        self.model.kind(),
+                        species.join(", ")
+                    ),
                 ));
             }
         }
@@ -771,7 +787,10 @@ impl PatternSpec {
             in_range("colour.second.opacity", s.opacity, 0.0, 1.0)?;
             if let Some([lo, hi]) = s.range {
                 if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-                    return Err(err("colour.second.range", "must be two finite numbers, low < high"));
+                    return Err(err(
+                        "colour.second.range",
+                        "must be two finite numbers, low < high",
+                    ));
                 }
             }
         }
@@ -798,7 +817,10 @@ fn validate_fbm(prefix: &str, f: &Fbm) -> Result<()> {
         ));
     }
     if !(f.scale.is_finite() && f.scale >= 1.0) {
-        return Err(err(&format!("{prefix}.scale"), format!("must be ≥ 1, got {}", f.scale)));
+        return Err(err(
+            &format!("{prefix}.scale"),
+            format!("must be ≥ 1, got {}", f.scale),
+        ));
     }
     in_range(&format!("{prefix}.lacunarity"), f.lacunarity, 1.0, 8.0)?;
     in_range(&format!("{prefix}.gain"), f.gain, 0.0, 1.0)?;
@@ -865,9 +887,8 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
         match (base.get_mut(&k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
                 // A different model kind replaces the whole model table.
-                let kind_changes = k == "model"
-                    && o.get("kind").is_some()
-                    && o.get("kind") != b.get("kind");
+                let kind_changes =
+                    k == "model" && o.get("kind").is_some() && o.get("kind") != b.get("kind");
                 if kind_changes {
                     *b = o;
                 } else {

@@ -35,7 +35,10 @@ pub fn three_steady_state(p: &ThreeComponent) -> Option<(f64, f64, f64)> {
 impl Three {
     pub(crate) fn new(p: &ThreeComponent, spec: &PatternSpec, n: usize, seed: u64) -> Result<Self> {
         let (a0, b0, c0) = three_steady_state(p).ok_or_else(|| {
-            Error::spec("pattern.model", "the three-component rates have no steady state")
+            Error::spec(
+                "pattern.model",
+                "the three-component rates have no steady state",
+            )
         })?;
         let mut rng = Rng::stream(seed, stream::SOURCE);
         let s = (0..n)
@@ -74,7 +77,13 @@ impl Three {
         };
         for i in 0..n {
             let l = |x: &[f64]| if i == 0 { ghost(x, true) } else { x[i - 1] };
-            let r = |x: &[f64]| if i == n - 1 { ghost(x, false) } else { x[i + 1] };
+            let r = |x: &[f64]| {
+                if i == n - 1 {
+                    ghost(x, false)
+                } else {
+                    x[i + 1]
+                }
+            };
             let (ai, bi, ci) = (a[i], b[i], c[i]);
             self.an[i] = ai
                 + dt * (s[i] * (ai * ai + ba) / (bi + ci) - ra * ai)

@@ -8,7 +8,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "shellprint", version, about = "Seashell mathematics to printed objects")]
+#[command(
+    name = "shellprint",
+    version,
+    about = "Seashell mathematics to printed objects"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
