@@ -780,6 +780,36 @@ fn stripes_are_inserted_as_the_shell_widens() {
 }
 
 #[test]
+fn scale_diffusion_keeps_the_grid_and_also_inserts_stripes() {
+    let t = tube();
+    let mut spec = preset("ai-stripes").unwrap();
+    spec.cells = 360;
+    spec.rows = 240;
+    spec.growth = pattern::spec::GrowthMode::ScaleDiffusion;
+    let sp = SurfacePattern::new(&spec, &t).unwrap();
+    let field = sp.field();
+    assert!(field.is_rectangular() && field.cells(0) == 360);
+    assert!(field.values().iter().all(|v| v.is_finite()));
+    let map = sp.growth();
+    let factors = map.diffusion_factors();
+    // D/scale² with scale = perimeter ratio: e^{−2b(θ − θ_end)} on the tube.
+    let th_end = map.theta_at_row(spec.rows - 1);
+    for (r, f) in factors.iter().enumerate() {
+        let want = (-2.0 * t.b * (map.theta_at_row(r) - th_end)).exp();
+        assert!((f - want).abs() / want < 1e-6, "row {r}: {f} vs {want}");
+    }
+    // Early dt·db·factor exceeds ½ (0.4·20), handled by sub-steps, not refused.
+    assert!(factors[0] * 0.4 > 0.5);
+    let half = (0..spec.rows)
+        .find(|&r| map.scale_at_row(r) >= 0.5)
+        .unwrap();
+    let (early, late) = (peaks(field.row(half)), peaks(field.row(spec.rows - 1)));
+    assert!(early >= 5, "no stripes yet at row {half}: {early}");
+    let ratio = late as f64 / early as f64;
+    assert!(ratio > 1.4 && ratio < 2.8, "stripes {early} → {late}");
+}
+
+#[test]
 fn surface_pattern_samples_the_field() {
     let t = tube();
     let mut spec = preset("oliva-porphyria").unwrap();

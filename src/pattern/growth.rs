@@ -133,6 +133,18 @@ impl GrowthMap {
         &self.row_cells
     }
 
+    /// Aperture scale of row `r` relative to the last row, P(θ_r)/P(θ_end).
+    pub fn scale_at_row(&self, r: usize) -> f64 {
+        self.row_perimeter_mm[r] / self.row_perimeter_mm[self.rows() - 1]
+    }
+
+    /// Diffusion factors 1/scale² per row (for `growth = "scale-diffusion"`).
+    pub fn diffusion_factors(&self) -> Vec<f64> {
+        (0..self.rows())
+            .map(|r| 1.0 / (self.scale_at_row(r) * self.scale_at_row(r)))
+            .collect()
+    }
+
     /// Aperture perimeter at row `r`, mm.
     pub fn perimeter_at_row_mm(&self, r: usize) -> f64 {
         self.row_perimeter_mm[r]

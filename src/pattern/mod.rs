@@ -40,11 +40,18 @@ use crate::error::Result;
 /// Simulates `spec` on a fixed aperture of `spec.cells` cells: `spec.rows`
 /// rows, row 0 the start, row r after r·`steps_per_row` steps.
 pub fn simulate(spec: &PatternSpec) -> Result<Field> {
-    sim::run(spec, None)
+    sim::run(spec, None, None)
 }
 
-/// Simulates `spec` with the cell count of each row taken from a growth map
-/// (cells are inserted at random places as the aperture widens).
+/// Simulates `spec` in step with a growing aperture: with
+/// `growth = "insert-cells"` each row has the map's cell count (cells are
+/// inserted at random places as the aperture widens); with
+/// `growth = "scale-diffusion"` the grid stays at `spec.cells` and every
+/// diffusion constant is divided by the squared aperture scale (sub-stepping
+/// where that would break the explicit-Euler limit).
 pub fn simulate_grown(spec: &PatternSpec, growth: &GrowthMap) -> Result<Field> {
-    sim::run(spec, Some(growth.cells_per_row()))
+    match spec.growth {
+        spec::GrowthMode::InsertCells => sim::run(spec, Some(growth.cells_per_row()), None),
+        spec::GrowthMode::ScaleDiffusion => sim::run(spec, None, Some(&growth.diffusion_factors())),
+    }
 }

@@ -16,6 +16,8 @@ pub(crate) struct Neural {
     ki: Vec<f64>,
     m: ExcitationInhibition,
     boundary: Boundary,
+    /// Kernel widths are σ·√factor (growth by scaling).
+    factor: f64,
 }
 
 /// Row-normalised Gaussian kernel exp(−d²/σ²), n×n, row-major.
@@ -56,7 +58,14 @@ impl Neural {
             ki: kernel(n, m.sigma_i, spec.boundary),
             m: m.clone(),
             boundary: spec.boundary,
+            factor: 1.0,
         }
+    }
+
+    fn rebuild_kernels(&mut self) {
+        let (n, w) = (self.se.len(), self.factor.sqrt());
+        self.ke = kernel(n, self.m.sigma_e * w, self.boundary);
+        self.ki = kernel(n, self.m.sigma_i * w, self.boundary);
     }
 
     fn step(&mut self) {
@@ -99,7 +108,12 @@ impl Engine for Neural {
     fn resize(&mut self, n: usize, rng: &mut Rng) {
         let n = n.max(3);
         resize_arrays(&mut [&mut self.se, &mut self.si, &mut self.p], n, rng);
-        self.ke = kernel(n, self.m.sigma_e, self.boundary);
-        self.ki = kernel(n, self.m.sigma_i, self.boundary);
+        self.rebuild_kernels();
+    }
+    fn set_diffusion_factor(&mut self, factor: f64) {
+        if factor != self.factor {
+            self.factor = factor;
+            self.rebuild_kernels();
+        }
     }
 }

@@ -19,6 +19,8 @@ pub(crate) struct Oliva {
     db: f64,
     dt: f64,
     boundary: Boundary,
+    base: (f64, f64, f64),
+    substeps: usize,
 }
 
 impl Oliva {
@@ -37,6 +39,7 @@ impl Oliva {
             a[i] = 1.0;
         }
         let dx2 = spec.dx * spec.dx;
+        let (da, db) = (spec.dt * p.da / dx2, spec.dt * p.db / dx2);
         Oliva {
             a,
             b: vec![p.b0; n],
@@ -45,10 +48,12 @@ impl Oliva {
             bn: vec![0.0; n],
             c: p.c0,
             p: p.clone(),
-            da: spec.dt * p.da / dx2,
-            db: spec.dt * p.db / dx2,
+            da,
+            db,
             dt: spec.dt,
             boundary: spec.boundary,
+            base: (spec.dt, da, db),
+            substeps: 1,
         }
     }
 
@@ -98,9 +103,14 @@ impl Engine for Oliva {
         self.a.len()
     }
     fn advance(&mut self, steps: usize) {
-        for _ in 0..steps {
+        for _ in 0..steps * self.substeps {
             self.step();
         }
+    }
+    fn set_diffusion_factor(&mut self, factor: f64) {
+        let (dt0, da0, db0) = self.base;
+        let (k, dt, [da, db]) = super::sim::substeps(dt0, [da0, db0], factor);
+        (self.substeps, self.dt, self.da, self.db) = (k, dt, da, db);
     }
     fn emit(&self, species: usize, out: &mut Vec<f64>) {
         out.extend_from_slice(if species == 0 { &self.a } else { &self.b });

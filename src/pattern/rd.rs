@@ -71,6 +71,10 @@ pub struct TwoSpecies<K: Kinetics> {
     pub du: f64,
     pub dv: f64,
     pub boundary: Boundary,
+    /// (dt, du, dv) of the spec, before any diffusion factor.
+    base: (f64, f64, f64),
+    /// Steps taken per model step (growth by diffusion scaling).
+    substeps: usize,
 }
 
 impl<K: Kinetics> TwoSpecies<K> {
@@ -87,6 +91,7 @@ impl<K: Kinetics> TwoSpecies<K> {
         boundary: Boundary,
     ) -> Self {
         assert!(n >= 3, "two-species grid needs at least 3 cells");
+        let (du, dv) = (dt * diff_u / (dx * dx), dt * diff_v / (dx * dx));
         TwoSpecies {
             u: vec![u0; n],
             v: vec![v0; n],
@@ -95,9 +100,11 @@ impl<K: Kinetics> TwoSpecies<K> {
             vn: vec![0.0; n],
             kinetics,
             dt,
-            du: dt * diff_u / (dx * dx),
-            dv: dt * diff_v / (dx * dx),
+            du,
+            dv,
             boundary,
+            base: (dt, du, dv),
+            substeps: 1,
         }
     }
 
@@ -155,7 +162,12 @@ impl<K: Kinetics> Engine for TwoSpecies<K> {
         self.u.len()
     }
     fn advance(&mut self, steps: usize) {
-        self.steps(steps);
+        self.steps(steps * self.substeps);
+    }
+    fn set_diffusion_factor(&mut self, factor: f64) {
+        let (dt0, du0, dv0) = self.base;
+        let (k, dt, [du, dv]) = super::sim::substeps(dt0, [du0, dv0], factor);
+        (self.substeps, self.dt, self.du, self.dv) = (k, dt, du, dv);
     }
     fn emit(&self, species: usize, out: &mut Vec<f64>) {
         out.extend_from_slice(if species == 0 { &self.u } else { &self.v });

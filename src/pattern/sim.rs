@@ -20,6 +20,28 @@ pub(crate) trait Engine {
     /// Changes the number of cells to `n`, inserting (or removing) cells at
     /// random places; an inserted cell takes the mean of its neighbours.
     fn resize(&mut self, n: usize, rng: &mut Rng);
+    /// Multiplies every diffusion constant (or kernel width²) by `factor`
+    /// (growth by scaling, D/scale²), from the values of the spec.
+    /// Models without diffusion ignore it.
+    fn set_diffusion_factor(&mut self, _factor: f64) {}
+}
+
+/// Largest diffusion factor (1/scale²) of `growth = "scale-diffusion"`:
+/// beyond it the sub-steps would cost too much (aperture 100× narrower).
+pub const MAX_DIFFUSION_FACTOR: f64 = 1e4;
+
+/// Sub-stepping under a diffusion factor: `k` steps of dt/k per step, with
+/// k the smallest count that keeps every dt·D·factor/(k·dx²) ≤ ½.
+/// `d0` are the unscaled dt·D/dx². Returns (k, dt/k, scaled d/k).
+pub(crate) fn substeps<const N: usize>(
+    dt0: f64,
+    d0: [f64; N],
+    factor: f64,
+) -> (usize, f64, [f64; N]) {
+    let worst = d0.iter().fold(0.0f64, |m, &d| m.max(d * factor));
+    let k = ((worst / super::spec::DIFFUSION_STABILITY_LIMIT).ceil() as usize).max(1);
+    let kf = k as f64;
+    (k, dt0 / kf, d0.map(|d| d * factor / kf))
 }
 
 /// Random-stream ids, so each use of randomness is independent.
@@ -82,8 +104,29 @@ pub(crate) fn build(spec: &PatternSpec, cells: usize) -> Result<Box<dyn Engine>>
 
 /// Runs `spec`; with `cells_per_row`, the aperture has that many cells at
 /// each displayed row (growth coupling), else `spec.cells` throughout.
-pub(crate) fn run(spec: &PatternSpec, cells_per_row: Option<&[usize]>) -> Result<Field> {
+pub(crate) fn run(
+    spec: &PatternSpec,
+    cells_per_row: Option<&[usize]>,
+    diffusion_per_row: Option<&[f64]>,
+) -> Result<Field> {
     spec.validate()?;
+    if let Some(d) = diffusion_per_row {
+        if d.len() != spec.rows || d.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+            return Err(Error::Geometry(
+                "growth map gives no finite positive diffusion factor for every row".into(),
+            ));
+        }
+        if let Some(r) = d.iter().position(|&f| f > MAX_DIFFUSION_FACTOR) {
+            return Err(Error::spec(
+                "pattern.growth",
+                format!(
+                    "the aperture at row {r} is {:.0}× narrower than at the end; scaling \
+                     diffusion by up to {MAX_DIFFUSION_FACTOR} only; use growth = \"insert-cells\"",
+                    d[r].sqrt()
+                ),
+            ));
+        }
+    }
     if let Some(c) = cells_per_row {
         if c.len() != spec.rows {
             return Err(Error::Geometry(format!(
@@ -117,6 +160,9 @@ pub(crate) fn run(spec: &PatternSpec, cells_per_row: Option<&[usize]>) -> Result
             if c[r] != engine.len() {
                 engine.resize(c[r], &mut growth_rng);
             }
+        }
+        if let Some(d) = diffusion_per_row {
+            engine.set_diffusion_factor(d[r]);
         }
         // Row 0 is the start; row r is the state after r·steps_per_row steps.
         if r > 0 {

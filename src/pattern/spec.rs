@@ -43,6 +43,9 @@ pub struct PatternSpec {
     pub dx: f64,
     #[serde(default)]
     pub boundary: Boundary,
+    /// How the pattern follows a widening aperture (on a shell only).
+    #[serde(default)]
+    pub growth: GrowthMode,
     #[serde(default)]
     pub seed: u64,
     #[serde(default)]
@@ -76,6 +79,17 @@ pub enum Boundary {
     ZeroFlux,
     /// The ends join (a closed aperture).
     Periodic,
+}
+
+/// How a pattern on a shell follows the widening aperture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GrowthMode {
+    /// Cells follow the aperture perimeter; new cells are inserted.
+    #[default]
+    InsertCells,
+    /// A fixed grid; diffusion scales by 1/scale² (kernel widths by 1/scale).
+    ScaleDiffusion,
 }
 
 /// The model and its parameters, chosen by `kind`.

@@ -19,6 +19,8 @@ pub(crate) struct Three {
     d: [f64; 3],
     dt: f64,
     boundary: Boundary,
+    base: (f64, [f64; 3]),
+    substeps: usize,
 }
 
 /// Homogeneous steady state with s = ra: b = ra a²/rb, c = a if rc > 0
@@ -45,6 +47,11 @@ impl Three {
             .map(|_| p.ra * (1.0 - 0.5 * p.source_noise + p.source_noise * rng.uniform()))
             .collect();
         let dx2 = spec.dx * spec.dx;
+        let d = [
+            spec.dt * p.da / dx2,
+            spec.dt * p.db / dx2,
+            spec.dt * p.dc / dx2,
+        ];
         Ok(Three {
             a: vec![a0; n],
             b: vec![b0; n],
@@ -54,13 +61,11 @@ impl Three {
             bn: vec![0.0; n],
             cn: vec![0.0; n],
             p: p.clone(),
-            d: [
-                spec.dt * p.da / dx2,
-                spec.dt * p.db / dx2,
-                spec.dt * p.dc / dx2,
-            ],
+            d,
             dt: spec.dt,
             boundary: spec.boundary,
+            base: (spec.dt, d),
+            substeps: 1,
         })
     }
 
@@ -102,9 +107,14 @@ impl Engine for Three {
         self.a.len()
     }
     fn advance(&mut self, steps: usize) {
-        for _ in 0..steps {
+        for _ in 0..steps * self.substeps {
             self.step();
         }
+    }
+    fn set_diffusion_factor(&mut self, factor: f64) {
+        let (dt0, d0) = self.base;
+        let (k, dt, d) = super::sim::substeps(dt0, d0, factor);
+        (self.substeps, self.dt, self.d) = (k, dt, d);
     }
     fn emit(&self, species: usize, out: &mut Vec<f64>) {
         out.extend_from_slice(match species {
