@@ -522,6 +522,7 @@ fn all_presets_parse_validate_and_run() {
         assert!(field.values().iter().all(|v| v.is_finite()), "{name}");
         let text = pattern::preset_text(name).unwrap();
         assert!(text.contains("[pattern]"), "{name}");
+        assert!(!pattern::preset_description(name).unwrap().is_empty(), "{name}");
     }
 }
 
@@ -927,4 +928,53 @@ mod cli {
         assert_eq!(unknown.status.code(), Some(2));
         assert!(String::from_utf8_lossy(&unknown.stderr).contains("no-such"));
     }
+}
+
+// ---------------------------------------------------------------------------
+// Same bytes on every machine
+// ---------------------------------------------------------------------------
+
+/// FNV-1a, 64-bit.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Specs written out here (not presets, which may be retuned) whose TSV
+/// bytes were hashed once; a different hash on another machine means the
+/// numerics are not platform-independent. Covers the models using exp/sin.
+#[test]
+fn golden_tsv_hashes_are_platform_independent() {
+    let specs = [
+        (
+            "ye-style",
+            "cells = 64\nrows = 40\nsteps_per_row = 5\nseed = 3\n[model]\nkind = \"activator-substrate\"\n\
+             rho = 0.05\nkappa = 0.1\nrho0 = 0.001\nmu = 0.05\nsigma = 0.02\nda = 0.05\nds = 0.4\n\
+             init_noise = 0.1\nsource = { sines = 4, nu = 0.08, frequency = 7.0, noise = 0.05 }\n\
+             [noise]\nmode = \"add\"\namplitude = 0.3\nscale = 9.0\n",
+        ),
+        (
+            "neural",
+            "cells = 50\nrows = 30\nsteps_per_row = 2\nseed = 4\n[model]\nkind = \"excitation-inhibition\"\n\
+             theta = 0.4\ntheta2 = 0.8\nae = 15\nai = 5\nsigma_e = 4\nsigma_i = 3\nb1 = 0.95\nb2 = 0.899\nv = 3\nv2 = 20\n",
+        ),
+        (
+            "oliva",
+            "cells = 100\nrows = 30\nsteps_per_row = 12\nseed = 5\n[model]\nkind = \"oliva-porphyria\"\n\
+             da = 0.015\nra = 0.1\nsa = 0.25\ndb = 0.0\nrb = 0.014\nsb = 0.1\nrc = 0.1\nseeds = 4\n",
+        ),
+    ];
+    let mut got = Vec::new();
+    for (name, text) in specs {
+        let spec = PatternSpec::from_toml_str(text, name).unwrap();
+        let (_, tsv) = png_and_tsv(&spec);
+        got.push((name, fnv1a(&tsv)));
+    }
+    let want = [
+        ("ye-style", 13583883475216757067u64),
+        ("neural", 2369578761914787674),
+        ("oliva", 8725404036173604953),
+    ];
+    assert_eq!(got, want);
 }

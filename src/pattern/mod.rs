@@ -32,7 +32,7 @@ pub mod three;
 pub use colour::ColourMap;
 pub use field::Field;
 pub use growth::{GrowthMap, SurfacePattern};
-pub use presets::{preset, preset_names, preset_text};
+pub use presets::{preset, preset_description, preset_names, preset_text};
 pub use spec::{Boundary, Model, PatternSpec};
 
 use crate::error::Result;

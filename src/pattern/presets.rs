@@ -73,6 +73,12 @@ pub(crate) fn preset_table(name: &str) -> Result<toml::Table> {
     }
 }
 
+/// The preset's one-line description, for listings.
+pub fn preset_description(name: &str) -> Option<String> {
+    let t = preset_table(name).ok()?;
+    t.get("description")?.as_str().map(str::to_string)
+}
+
 /// The named preset, parsed (and validated).
 pub fn preset(name: &str) -> Result<PatternSpec> {
     let spec = PatternSpec::from_table(preset_table(name)?)?;
