@@ -478,6 +478,10 @@ fn out_of_range_fields_are_named() {
             "pattern.model.b1",
         ),
         ("preset = \"oliva-porphyria\"\ndt = -1\n", "pattern.dt"),
+        (
+            "preset = \"rule-30\"\nrows = 100000\nsteps_per_row = 10000\n",
+            "pattern.steps_per_row",
+        ),
     ];
     for (text, want) in cases {
         let spec = PatternSpec::from_toml_str(text, "t").unwrap();
@@ -522,7 +526,10 @@ fn all_presets_parse_validate_and_run() {
         assert!(field.values().iter().all(|v| v.is_finite()), "{name}");
         let text = pattern::preset_text(name).unwrap();
         assert!(text.contains("[pattern]"), "{name}");
-        assert!(!pattern::preset_description(name).unwrap().is_empty(), "{name}");
+        assert!(
+            !pattern::preset_description(name).unwrap().is_empty(),
+            "{name}"
+        );
     }
 }
 
@@ -919,6 +926,23 @@ mod cli {
             err.contains("pattern.model.db") && err.contains("½"),
             "{err}"
         );
+
+        std::fs::write(
+            &spec,
+            "[pattern]\n[pattern.model]\nkind = \"elementary\"\nrulez = 30\n",
+        )
+        .unwrap();
+        let bad = shellprint()
+            .arg("pattern")
+            .arg(&spec)
+            .arg("-o")
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert_eq!(bad.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("p.toml") && err.contains("rulez"), "{err}");
 
         let unknown = shellprint()
             .args(["pattern", "--preset", "no-such", "-o"])

@@ -54,7 +54,7 @@ pub(crate) fn preset_table(name: &str) -> Result<toml::Table> {
     let file = format!("profiles/patterns/{name}.toml");
     let mut t: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Parse {
         file: file.clone(),
-        message: e.to_string(),
+        message: e.to_string().replace('\n', " "),
     })?;
     match t.remove("pattern") {
         Some(toml::Value::Table(p)) => {

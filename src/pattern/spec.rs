@@ -9,6 +9,9 @@ pub const MAX_CELLS: usize = 100_000;
 pub const MAX_ROWS: usize = 1_000_000;
 /// At most this many cell values in the whole field (rows × cells).
 pub const MAX_FIELD_VALUES: usize = 400_000_000;
+/// Most cell-updates (cells × rows × steps_per_row; cells² for the
+/// excitation–inhibition model) one spec may ask for: a few minutes.
+pub const MAX_WORK: f64 = 2e11;
 /// Explicit Euler for u_t = D u_xx is stable only for dt·D/dx² ≤ ½.
 pub const DIFFUSION_STABILITY_LIMIT: f64 = 0.5;
 /// Accepted number of colour shades (the seed found 20–50 look best).
@@ -544,6 +547,20 @@ impl PatternSpec {
                 ),
             ));
         }
+        let per_step = match &self.model {
+            Model::ExcitationInhibition(_) => self.cells.saturating_mul(self.cells),
+            _ => self.cells,
+        };
+        let work = (per_step as f64) * (self.rows as f64) * (self.steps_per_row as f64);
+        if work > MAX_WORK {
+            return Err(err(
+                "steps_per_row",
+                format!(
+                    "cells × rows × steps_per_row = {work:.3e} cell-updates exceeds {MAX_WORK:.0e} \
+                     (minutes of computing); lower one of them"
+                ),
+            ));
+        }
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(err(
                 "dt",
@@ -864,7 +881,7 @@ impl PatternSpec {
         }
         PatternSpec::deserialize(table).map_err(|e| Error::Parse {
             file: "[pattern]".into(),
-            message: e.to_string().trim().to_string(),
+            message: one_line(&e.to_string()),
         })
     }
 
@@ -873,7 +890,7 @@ impl PatternSpec {
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self> {
         let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Parse {
             file: file.into(),
-            message: e.to_string().trim().to_string(),
+            message: one_line(&e.to_string()),
         })?;
         let inner = match table.remove("pattern") {
             Some(toml::Value::Table(t)) => t,
@@ -893,6 +910,16 @@ impl PatternSpec {
             other => other,
         })
     }
+}
+
+/// A multi-line TOML/serde message on one line.
+fn one_line(message: &str) -> String {
+    message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && *l != "|")
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Deep merge: keys of `over` replace those of `base`; tables merge.

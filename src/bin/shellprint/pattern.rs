@@ -4,7 +4,7 @@
 use anyhow::Context;
 use clap::Args;
 use shellprint::pattern::{self, ColourMap, PatternSpec, output};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Args)]
@@ -33,7 +33,14 @@ pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
         (None, Some(path)) => {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| shellprint::Error::io(path.clone(), e))?;
-            PatternSpec::from_toml_str(&text, &path.display().to_string())?
+            let mut spec = PatternSpec::from_toml_str(&text, &path.display().to_string())?;
+            // An image named in a spec file is found beside that file.
+            if let pattern::Model::Image(m) = &mut spec.model {
+                if let Some(dir) = path.parent().filter(|_| Path::new(&m.path).is_relative()) {
+                    m.path = dir.join(&m.path).display().to_string();
+                }
+            }
+            spec
         }
         (None, None) => unreachable!("clap requires a spec or a preset"),
     };
