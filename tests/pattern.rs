@@ -113,8 +113,10 @@ fn check_oracle<K: Kinetics>(
             let now = amp(&sys);
             let measured = now / prev;
             let rel = (measured - lam).abs() / lam.abs();
+            // The issue asks for 1e-3; in the linear regime (ε = 1e-7) the
+            // agreement is far closer, so hold it to 1e-6.
             assert!(
-                rel < 1e-3,
+                rel < 1e-6,
                 "mode {m} step {step}: measured growth {measured}, predicted {lam} (rel {rel:e})"
             );
             prev = now;
@@ -190,6 +192,96 @@ fn activator_inhibitor_matches_linear_prediction() {
         let modes: Vec<usize> = (1..60).step_by(4).collect();
         let max_lam = check_oracle(sys, ss, j, (da, db), dt, &modes);
         assert!(max_lam > 1.0, "no growing mode, max λ = {max_lam}");
+    }
+}
+
+/// The oracle over many parameter sets: each rate drawn within ±30 % of a
+/// Turing-unstable base set.
+#[test]
+fn oracle_holds_across_random_parameter_sets() {
+    let mut rng = pattern::rng::Rng::new(2024);
+    let mut jitter = |x: f64| x * (0.7 + 0.6 * rng.uniform());
+    for _ in 0..12 {
+        let (rho, kappa, rho0, mu, sigma, nu) = (
+            jitter(0.05),
+            jitter(0.2),
+            jitter(0.001),
+            jitter(0.05),
+            jitter(0.02),
+            jitter(0.002),
+        );
+        let (da, ds) = (jitter(0.01), jitter(0.3));
+        let f = |a: f64, s: f64| {
+            let p = rho * s * (a * a / (1.0 + kappa * a * a) + rho0);
+            (p - mu * a, sigma - p - nu * s)
+        };
+        let jac = |a: f64, s: f64| {
+            let big_f = a * a / (1.0 + kappa * a * a) + rho0;
+            let df = 2.0 * a / (1.0 + kappa * a * a).powi(2);
+            [
+                [rho * s * df - mu, rho * big_f],
+                [-rho * s * df, -rho * big_f - nu],
+            ]
+        };
+        let ss = newton(f, jac, sigma / mu, 1.0);
+        let k = AsKinetics {
+            kappa,
+            rho0,
+            mu,
+            sigma,
+            nu,
+        };
+        let sys = TwoSpecies::new(k, 150, ss, rho, (da, ds), 1.0, 1.0, Boundary::ZeroFlux);
+        check_oracle(
+            sys,
+            ss,
+            jac(ss.0, ss.1),
+            (da, ds),
+            1.0,
+            &[1, 5, 9, 13, 17, 21, 25],
+        );
+
+        let (s, sa, ba, ra, rb) = (
+            jitter(0.01),
+            jitter(0.1),
+            jitter(0.05),
+            jitter(0.01),
+            jitter(0.015),
+        );
+        let (da, db) = (jitter(0.01), jitter(0.35));
+        let f = |a: f64, b: f64| {
+            (
+                s * (a * a / ((1.0 + sa * a * a) * b) + ba) - ra * a,
+                s * a * a - rb * b,
+            )
+        };
+        let jac = |a: f64, b: f64| {
+            let den = 1.0 + sa * a * a;
+            [
+                [
+                    s * 2.0 * a / (den * den * b) - ra,
+                    -s * a * a / (den * b * b),
+                ],
+                [2.0 * s * a, -rb],
+            ]
+        };
+        let ss = newton(f, jac, 1.5, 1.5);
+        let k = AiKinetics {
+            sa,
+            ba,
+            ra,
+            rb,
+            bb: 0.0,
+        };
+        let sys = TwoSpecies::new(k, 150, ss, s, (da, db), 1.0, 1.0, Boundary::Periodic);
+        check_oracle(
+            sys,
+            ss,
+            jac(ss.0, ss.1),
+            (da, db),
+            1.0,
+            &[1, 4, 7, 10, 13, 16, 19],
+        );
     }
 }
 
