@@ -190,3 +190,38 @@ pub(crate) fn run(
     }
     Ok(field)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inserted_cells_take_the_mean_and_keep_the_order() {
+        let mut a: Vec<f64> = (0..10).map(|i| (i * i) as f64).collect();
+        let mut b: Vec<f64> = (0..10).map(|i| -(i as f64)).collect();
+        let orig = a.clone();
+        let mut rng = Rng::new(3);
+        resize_arrays(&mut [&mut a, &mut b], 25, &mut rng);
+        assert_eq!((a.len(), b.len()), (25, 25));
+        // The original values are a subsequence, in order.
+        let mut it = a.iter();
+        for v in &orig {
+            assert!(it.any(|x| x == v), "lost {v}");
+        }
+        // Both arrays were split at the same places: b stays −√a-like monotone.
+        assert!(b.windows(2).all(|w| w[1] <= w[0]));
+        assert!(a.windows(2).all(|w| w[1] >= w[0]));
+        resize_arrays(&mut [&mut a, &mut b], 7, &mut rng);
+        assert_eq!((a.len(), b.len()), (7, 7));
+    }
+
+    #[test]
+    fn substeps_keep_explicit_euler_stable() {
+        let (k, dt, [da, db]) = substeps(1.0, [0.01, 0.4], 1.0);
+        assert_eq!((k, dt, da, db), (1, 1.0, 0.01, 0.4));
+        let (k, dt, [da, db]) = substeps(1.0, [0.01, 0.4], 20.0);
+        assert_eq!(k, 16);
+        assert_eq!(dt, 1.0 / 16.0);
+        assert!((db - 0.5).abs() < 1e-15 && (da - 0.0125).abs() < 1e-15);
+    }
+}
