@@ -285,6 +285,180 @@ fn oracle_holds_across_random_parameter_sets() {
     }
 }
 
+/// The same oracle for the three-component model (3×3): dominant eigenpair
+/// of M = I + dt (J − q diag(Da, Db, Dc)) by power iteration, J written out
+/// here; modes whose dominant eigenvalue is complex are skipped.
+#[test]
+fn three_component_matches_linear_prediction() {
+    use shellprint::pattern::three::{Three, three_steady_state};
+    for name in ["three-component-o", "three-component-h"] {
+        let spec = preset(name).unwrap();
+        let pattern::Model::ThreeComponent(mut p) = spec.model.clone() else {
+            panic!("{name}");
+        };
+        p.source_noise = 0.0;
+        // With s = ra and c = a: ba = (ra/rb)·a³.
+        let a = (p.ba * p.rb / p.ra).cbrt();
+        let (b, c) = (p.ra * a * a / p.rb, a);
+        let lib = three_steady_state(&p).unwrap();
+        assert!(
+            (lib.0 - a).abs() < 1e-12 && (lib.1 - b).abs() < 1e-12 && (lib.2 - c).abs() < 1e-12
+        );
+        let s = p.ra;
+        let j = [
+            [
+                2.0 * s * a / (b + c) - p.ra,
+                -s * (a * a + p.ba) / ((b + c) * (b + c)),
+                -s * (a * a + p.ba) / ((b + c) * (b + c)),
+            ],
+            [2.0 * s * a, -p.rb, 0.0],
+            [p.rc, 0.0, -p.rc],
+        ];
+        let d = [p.da, p.db, p.dc];
+        let n = 120;
+        let mut checked = 0;
+        for m in 1..30 {
+            let (shape, q): (Vec<f64>, f64) = match spec.boundary {
+                Boundary::ZeroFlux => (
+                    (0..n)
+                        .map(|i| {
+                            (std::f64::consts::PI * m as f64 * (i as f64 + 0.5) / n as f64).cos()
+                        })
+                        .collect(),
+                    4.0 * (std::f64::consts::PI * m as f64 / (2.0 * n as f64))
+                        .sin()
+                        .powi(2),
+                ),
+                Boundary::Periodic => (
+                    (0..n)
+                        .map(|i| {
+                            (2.0 * std::f64::consts::PI * m as f64 * i as f64 / n as f64).cos()
+                        })
+                        .collect(),
+                    4.0 * (std::f64::consts::PI * m as f64 / n as f64).sin().powi(2),
+                ),
+            };
+            let mut mm = [[0.0; 3]; 3];
+            for r in 0..3 {
+                for k in 0..3 {
+                    mm[r][k] = spec.dt * j[r][k]
+                        + if r == k {
+                            1.0 - spec.dt * q * d[r]
+                        } else {
+                            0.0
+                        };
+                }
+            }
+            // Real eigenvalues of M: roots of det(M − λI), found by a scan
+            // and bisection; the eigenvector is the cross product of two rows
+            // of M − λI.
+            let det3 = |l: f64| {
+                let x =
+                    [0, 1, 2].map(|r| [0, 1, 2].map(|k| mm[r][k] - if r == k { l } else { 0.0 }));
+                x[0][0] * (x[1][1] * x[2][2] - x[1][2] * x[2][1])
+                    - x[0][1] * (x[1][0] * x[2][2] - x[1][2] * x[2][0])
+                    + x[0][2] * (x[1][0] * x[2][1] - x[1][1] * x[2][0])
+            };
+            let mut roots = Vec::new();
+            let (lo, hi, steps) = (0.0, 2.0, 200_000);
+            for k in 0..steps {
+                let (mut x0, mut x1) = (
+                    lo + (hi - lo) * k as f64 / steps as f64,
+                    lo + (hi - lo) * (k + 1) as f64 / steps as f64,
+                );
+                if det3(x0) == 0.0 || det3(x0).signum() != det3(x1).signum() {
+                    for _ in 0..100 {
+                        let mid = 0.5 * (x0 + x1);
+                        if det3(mid).signum() == det3(x0).signum() {
+                            x0 = mid
+                        } else {
+                            x1 = mid
+                        }
+                    }
+                    roots.push(0.5 * (x0 + x1));
+                }
+            }
+            let Some(&lam) = roots.iter().max_by(|x, y| x.total_cmp(y)) else {
+                continue;
+            };
+            let r0 = [mm[0][0] - lam, mm[0][1], mm[0][2]];
+            let r1 = [mm[1][0], mm[1][1] - lam, mm[1][2]];
+            let v = [
+                r0[1] * r1[2] - r0[2] * r1[1],
+                r0[2] * r1[0] - r0[0] * r1[2],
+                r0[0] * r1[1] - r0[1] * r1[0],
+            ];
+            let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let mut v = v.map(|x| x / len);
+            // Refine by inverse iteration (Cramer's rule on M − (λ + δ)I).
+            let shift = lam + 1e-9;
+            let x =
+                [0, 1, 2].map(|r| [0, 1, 2].map(|k| mm[r][k] - if r == k { shift } else { 0.0 }));
+            let det = |m: [[f64; 3]; 3]| {
+                m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                    - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                    + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+            };
+            let dx = det(x);
+            for _ in 0..3 {
+                let sol = [0, 1, 2].map(|col| {
+                    let mut y = x;
+                    for r in 0..3 {
+                        y[r][col] = v[r];
+                    }
+                    det(y) / dx
+                });
+                let l = (sol[0] * sol[0] + sol[1] * sol[1] + sol[2] * sol[2]).sqrt();
+                v = sol.map(|t| t / l);
+            }
+            let mut sys = Three::with_grid(&p, n, spec.dt, spec.dx, spec.boundary, 1).unwrap();
+            let eps = 1e-6 / v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (i, &sh) in shape.iter().enumerate() {
+                sys.a[i] = a + eps * v[0] * sh;
+                sys.b[i] = b + eps * v[1] * sh;
+                sys.c[i] = c + eps * v[2] * sh;
+                sys.s[i] = s;
+            }
+            let norm: f64 = shape.iter().map(|x| x * x).sum();
+            // Projection of the whole state (a, b, c) onto v ⊗ mode (|v| = 1).
+            let amp = |sys: &Three| {
+                let mut sum = 0.0;
+                for (i, sh) in shape.iter().enumerate() {
+                    sum += ((sys.a[i] - a) * v[0] + (sys.b[i] - b) * v[1] + (sys.c[i] - c) * v[2])
+                        * sh;
+                }
+                sum / norm
+            };
+            let mut prev = amp(&sys);
+            let amp0 = prev;
+            for step in 0..20 {
+                sys.step();
+                let now = amp(&sys);
+                if now.abs() < 1e-3 * amp0.abs() {
+                    break; // decayed into rounding noise
+                }
+                let measured = now / prev;
+                let rel = (measured - lam).abs() / lam.abs();
+                assert!(
+                    rel < 1e-6,
+                    "{name} mode {m} step {step}: {measured} vs {lam}"
+                );
+                // λ is close to 1 here; the rate λ − 1 itself must match too.
+                let rate_rel = ((measured - 1.0) - (lam - 1.0)).abs() / (lam - 1.0).abs();
+                assert!(
+                    rate_rel < 1e-3,
+                    "{name} mode {m}: rate {} vs {}",
+                    measured - 1.0,
+                    lam - 1.0
+                );
+                prev = now;
+            }
+            checked += 1;
+        }
+        assert!(checked >= 5, "{name}: only {checked} real modes");
+    }
+}
+
 #[test]
 fn library_steady_states_agree_with_independent_newton() {
     let spec = preset("ai-stripes").unwrap();

@@ -7,11 +7,13 @@ use super::sim::{Engine, resize_arrays, stream};
 use super::spec::{Boundary, PatternSpec, ThreeComponent};
 use crate::error::{Error, Result};
 
-pub(crate) struct Three {
-    a: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
-    s: Vec<f64>,
+/// The three-component model on a row of cells. `a`, `b`, `c` and the
+/// per-cell source `s` are public so tests can set any state.
+pub struct Three {
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+    pub c: Vec<f64>,
+    pub s: Vec<f64>,
     an: Vec<f64>,
     bn: Vec<f64>,
     cn: Vec<f64>,
@@ -36,6 +38,19 @@ pub fn three_steady_state(p: &ThreeComponent) -> Option<(f64, f64, f64)> {
 
 impl Three {
     pub(crate) fn new(p: &ThreeComponent, spec: &PatternSpec, n: usize, seed: u64) -> Result<Self> {
+        Self::with_grid(p, n, spec.dt, spec.dx, spec.boundary, seed)
+    }
+
+    /// At the homogeneous steady state, `n ≥ 3` cells.
+    pub fn with_grid(
+        p: &ThreeComponent,
+        n: usize,
+        dt: f64,
+        dx: f64,
+        boundary: Boundary,
+        seed: u64,
+    ) -> Result<Self> {
+        assert!(n >= 3, "three-component grid needs at least 3 cells");
         let (a0, b0, c0) = three_steady_state(p).ok_or_else(|| {
             Error::spec(
                 "pattern.model",
@@ -46,12 +61,8 @@ impl Three {
         let s = (0..n)
             .map(|_| p.ra * (1.0 - 0.5 * p.source_noise + p.source_noise * rng.uniform()))
             .collect();
-        let dx2 = spec.dx * spec.dx;
-        let d = [
-            spec.dt * p.da / dx2,
-            spec.dt * p.db / dx2,
-            spec.dt * p.dc / dx2,
-        ];
+        let dx2 = dx * dx;
+        let d = [dt * p.da / dx2, dt * p.db / dx2, dt * p.dc / dx2];
         Ok(Three {
             a: vec![a0; n],
             b: vec![b0; n],
@@ -62,14 +73,15 @@ impl Three {
             cn: vec![0.0; n],
             p: p.clone(),
             d,
-            dt: spec.dt,
-            boundary: spec.boundary,
-            base: (spec.dt, d),
+            dt,
+            boundary,
+            base: (dt, d),
             substeps: 1,
         })
     }
 
-    fn step(&mut self) {
+    /// One explicit Euler step.
+    pub fn step(&mut self) {
         let n = self.a.len();
         let (dt, [da, db, dc]) = (self.dt, self.d);
         let (ba, ra, rb, rc) = (self.p.ba, self.p.ra, self.p.rb, self.p.rc);
