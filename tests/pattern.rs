@@ -1268,3 +1268,17 @@ fn golden_tsv_hashes_are_platform_independent() {
     ];
     assert_eq!(got, want);
 }
+
+#[test]
+fn a_diverging_model_is_a_spec_error_not_a_panic() {
+    let text = "rows = 50\nsteps_per_row = 50\n[model]\nkind = \"activator-substrate\"\n\
+                rho = 50\nmu = 0.01\nsigma = 5\nda = 0.1\nds = 0.1\ninit_noise = 0.5\n";
+    let spec = PatternSpec::from_toml_str(text, "t").unwrap();
+    match pattern::simulate(&spec) {
+        Err(Error::Spec { field, message }) => {
+            assert_eq!(field, "pattern.model");
+            assert!(message.contains("diverged"), "{message}");
+        }
+        other => panic!("expected divergence to be reported, got {other:?}"),
+    }
+}

@@ -179,11 +179,14 @@ pub(crate) fn run(
     }
     if let Some(bad) = field.values().iter().position(|v| !v.is_finite()) {
         let cells = field.cells(0).max(1);
-        return Err(Error::Geometry(format!(
-            "the {} model diverged (non-finite value near row {}); lower dt or check the rates",
-            spec.model.kind(),
-            bad / cells
-        )));
+        return Err(Error::spec(
+            "pattern.model",
+            format!(
+                "the {} model diverged (non-finite value near row {}); lower dt or check the rates",
+                spec.model.kind(),
+                bad / cells
+            ),
+        ));
     }
     if let Some(n) = &spec.noise {
         noise::apply(n, spec.seed, &mut field);
