@@ -6,10 +6,16 @@
 
 pub mod atomic;
 pub mod error;
+pub mod gcode;
 pub mod geometry;
 pub mod mesh;
 pub mod pattern;
+pub mod presets;
+pub mod send;
+pub mod solid;
+pub mod spec;
 pub mod stl;
+pub mod tessellate;
 pub mod tolerances;
 
 pub use error::{Error, Result};

@@ -2,10 +2,13 @@
 //! library's option structs, prints errors once, and maps them to exit codes
 //! (0 success, 1 printability failure, 2 bad input).
 
-mod pattern;
-
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+
+mod generate;
+mod pattern;
+mod presets;
+mod send;
 
 #[derive(Parser)]
 #[command(
@@ -20,6 +23,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Generate a watertight solid shell from a preset or a TOML spec.
+    Generate(generate::GenerateArgs),
+    /// List the shell presets (and other named profiles).
+    Presets,
+    /// Stream a G-code file to a Marlin printer over serial (or `--port mock`).
+    Send(Box<send::SendArgs>),
+    /// List serial ports.
+    Ports,
     /// Simulate a pigmentation pattern and write it as a PNG.
     Pattern(pattern::PatternArgs),
 }
@@ -43,6 +54,10 @@ fn main() -> ExitCode {
         }
     };
     let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Generate(args) => generate::run(&args),
+        Command::Presets => presets::run(),
+        Command::Send(args) => send::run(*args),
+        Command::Ports => send::ports(),
         Command::Pattern(args) => pattern::run(args),
     };
     match result {
