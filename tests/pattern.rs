@@ -1158,6 +1158,53 @@ mod cli {
     }
 
     #[test]
+    fn on_a_shell_the_png_widens_with_the_aperture() {
+        let dir = tempfile::tempdir().unwrap();
+        let png = dir.path().join("grown.png");
+        let out = shellprint()
+            .args([
+                "pattern",
+                "--preset",
+                "ai-stripes",
+                "--shell",
+                "oliva",
+                "-o",
+            ])
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+        let mut reader = dec.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height), (600, 400));
+        // The first row is narrower than the last: background at its ends.
+        let bg = shellprint::pattern::output::PNG_BACKGROUND;
+        assert_eq!(&buf[0..3], &bg);
+        let last = (info.height as usize - 1) * info.line_size;
+        assert_ne!(&buf[last..last + 3], &bg);
+
+        let bad = shellprint()
+            .args([
+                "pattern",
+                "--preset",
+                "ai-stripes",
+                "--shell",
+                "no-such-shell",
+                "-o",
+            ])
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert_eq!(bad.status.code(), Some(2));
+    }
+
+    #[test]
     fn spec_file_and_bad_inputs() {
         let dir = tempfile::tempdir().unwrap();
         let spec = dir.path().join("p.toml");
@@ -1281,4 +1328,75 @@ fn a_diverging_model_is_a_spec_error_not_a_panic() {
         }
         other => panic!("expected divergence to be reported, got {other:?}"),
     }
+}
+
+// ---------------------------------------------------------------------------
+// On the real shell models
+// ---------------------------------------------------------------------------
+
+#[test]
+fn patterns_follow_real_shell_presets() {
+    for (shell, pat) in [
+        ("oliva", "oliva-porphyria"),
+        ("conus", "ai-stripes"),
+        ("turritella", "rule-30"),
+    ] {
+        let surfaces = shellprint::presets::shell_preset(shell)
+            .unwrap()
+            .surfaces()
+            .unwrap();
+        let mut spec = preset(pat).unwrap();
+        spec.rows = 120;
+        spec.cells = 240;
+        let sp = SurfacePattern::new(&spec, surfaces.base.as_ref()).unwrap();
+        let (field, map) = (sp.field(), sp.growth());
+        assert_eq!(field.rows(), 120);
+        assert_eq!(field.cells(119), 240, "{shell}");
+        assert!(
+            field.cells(0) < 240,
+            "{shell}: the young aperture is as wide as the lip"
+        );
+        for r in 0..120 {
+            assert_eq!(field.cells(r), map.cells_at_row(r));
+            let want = (240.0 * map.perimeter_at_row_mm(r) / map.perimeter_at_row_mm(119)).round()
+                as usize;
+            assert_eq!(map.cells_at_row(r), want.max(3), "{shell} row {r}");
+        }
+        // θ increases with rows and spans the shell.
+        let (t0, t1) = surfaces.base.theta_range();
+        assert!(
+            (map.theta_at_row(0) - t0).abs() < 1e-9 && (map.theta_at_row(119) - t1).abs() < 1e-9
+        );
+        assert!((1..120).all(|r| map.theta_at_row(r) > map.theta_at_row(r - 1)));
+        assert!(field.values().iter().all(|v| v.is_finite()));
+        let (s0, s1) = surfaces.base.s_range();
+        let c = sp.colour_at(0.5 * (s0 + s1), 0.5 * (t0 + t1));
+        let v = sp.value_at(0.5 * (s0 + s1), 0.5 * (t0 + t1));
+        assert!((0.0..=1.0).contains(&v), "{shell}: {v} {c:?}");
+    }
+}
+
+#[test]
+fn a_dead_young_aperture_does_not_blow_up() {
+    // Conus widens fast: at the apex the few cells' waves die out, the hormone
+    // falls towards 0 and b's decay must stay bounded (no NaN).
+    let surfaces = shellprint::presets::shell_preset("conus")
+        .unwrap()
+        .surfaces()
+        .unwrap();
+    let mut spec = preset("oliva-porphyria").unwrap();
+    spec.rows = 100;
+    let sp = SurfacePattern::new(&spec, surfaces.base.as_ref()).unwrap();
+    assert!(
+        sp.field()
+            .values()
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
+    );
+    // With a basal production waves restart: the lip carries pigment.
+    let text = "preset = \"oliva-porphyria\"\nrows = 100\n[model]\nba = 0.003\n";
+    let spec = PatternSpec::from_toml_str(text, "t").unwrap();
+    let sp = SurfacePattern::new(&spec, surfaces.base.as_ref()).unwrap();
+    let lip = sp.field().row(99);
+    assert!(lip.iter().any(|&a| a > 0.5), "no wave on the lip");
 }

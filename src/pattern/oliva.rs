@@ -60,10 +60,13 @@ impl Oliva {
     fn step(&mut self) {
         let n = self.a.len();
         let (dt, da, db) = (self.dt, self.da, self.db);
-        let (sa, sb, ra) = (self.p.sa, self.p.sb, self.p.ra);
-        let rbc = self.p.rb / self.c;
+        let (sa, sb, ra, ba) = (self.p.sa, self.p.sb, self.p.ra, self.p.ba);
+        // Decay of b per step, dt·rb/c, at most all of b: when every wave has
+        // died (c → 0, which the fixed grid of the listing never reaches but a
+        // tiny young aperture can) b must fall to zero, not turn negative.
+        let rbc = (self.p.rb / self.c).min(1.0 / dt);
         let cell = |al: f64, ac: f64, ar: f64, bl: f64, bc: f64, br: f64, z: f64| {
-            let aq = z * ac * ac / (1.0 + sa * ac * ac);
+            let aq = z * (ac * ac / (1.0 + sa * ac * ac) + ba);
             (
                 ac + dt * (aq / (sb + bc) - ra * ac) + da * ((al + ar) - 2.0 * ac),
                 bc + dt * (aq - rbc * bc) + db * ((bl + br) - 2.0 * bc),

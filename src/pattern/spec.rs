@@ -204,6 +204,11 @@ pub struct OlivaPorphyria {
     pub rb: f64,
     pub sb: f64,
     pub rc: f64,
+    /// Basal activator production (AQ = zᵢ(a²/(1+sa·a²) + ba)); 0 in the
+    /// listing. A little (≈ 1e-3) lets new waves start on a young, narrow
+    /// aperture where all waves have died.
+    #[serde(default)]
+    pub ba: f64,
     /// Number of cells started at a = 1.
     #[serde(default = "d_oliva_seeds")]
     pub seeds: usize,
@@ -655,6 +660,7 @@ impl PatternSpec {
                 for (f, v) in [
                     ("ra", m.ra),
                     ("sa", m.sa),
+                    ("ba", m.ba),
                     ("rb", m.rb),
                     ("a0", m.a0),
                     ("b0", m.b0),

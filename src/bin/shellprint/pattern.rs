@@ -3,7 +3,8 @@
 
 use anyhow::Context;
 use clap::Args;
-use shellprint::pattern::{self, ColourMap, PatternSpec, output};
+use shellprint::pattern::{self, ColourMap, PatternSpec, SurfacePattern, output};
+use shellprint::spec::ShellSpec;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -25,6 +26,11 @@ pub struct PatternArgs {
     /// Override the spec's random seed.
     #[arg(long)]
     seed: Option<u64>,
+    /// Lay the pattern on a shell (a shell preset or spec file): rows follow
+    /// its growth by arc length, cells its aperture perimeter, so the PNG
+    /// shows the aperture widening and stripes being inserted.
+    #[arg(long)]
+    shell: Option<String>,
 }
 
 pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
@@ -47,8 +53,23 @@ pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
     if let Some(seed) = args.seed {
         spec.seed = seed;
     }
-    let field = pattern::simulate(&spec)?;
-    let map = ColourMap::new(&spec.colour, &field)?;
+    let (field, map) = match &args.shell {
+        None => {
+            let field = pattern::simulate(&spec)?;
+            let map = ColourMap::new(&spec.colour, &field)?;
+            (field, map)
+        }
+        Some(shell) => {
+            let shell_spec = if Path::new(shell).is_file() {
+                ShellSpec::load(Path::new(shell))?
+            } else {
+                shellprint::presets::shell_preset(shell)?
+            };
+            let surfaces = shell_spec.surfaces()?;
+            let sp = SurfacePattern::new(&spec, surfaces.base.as_ref())?;
+            (sp.field().clone(), sp.colour_map().clone())
+        }
+    };
     output::write_png(&args.output, &field, &map, spec.pixel_size)
         .with_context(|| format!("writing {}", args.output.display()))?;
     if let Some(raw) = &args.raw {
