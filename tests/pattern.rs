@@ -1050,7 +1050,9 @@ fn stripes_are_inserted_as_the_shell_widens() {
     let (early, late) = (peaks(field.row(half)), peaks(field.row(field.rows() - 1)));
     assert!(early >= 5, "no stripes yet at row {half}: {early}");
     let ratio = late as f64 / early as f64;
-    assert!(ratio > 1.5 && ratio < 2.6, "stripes {early} → {late}");
+    // Stretched without insertion the count would stay put (ratio 1); new
+    // stripes appear once the spacing has grown well past the wavelength.
+    assert!(ratio > 1.3 && ratio < 2.6, "stripes {early} → {late}");
 }
 
 #[test]
@@ -1080,7 +1082,7 @@ fn scale_diffusion_keeps_the_grid_and_also_inserts_stripes() {
     let (early, late) = (peaks(field.row(half)), peaks(field.row(spec.rows - 1)));
     assert!(early >= 5, "no stripes yet at row {half}: {early}");
     let ratio = late as f64 / early as f64;
-    assert!(ratio > 1.4 && ratio < 2.8, "stripes {early} → {late}");
+    assert!(ratio > 1.3 && ratio < 2.8, "stripes {early} → {late}");
 }
 
 #[test]

@@ -107,7 +107,12 @@ impl Engine for Neural {
     }
     fn resize(&mut self, n: usize, rng: &mut Rng) {
         let n = n.max(3);
-        resize_arrays(&mut [&mut self.se, &mut self.si, &mut self.p], n, rng);
+        resize_arrays(
+            &mut [&mut self.se, &mut self.si, &mut self.p],
+            &[0.0; 3],
+            n,
+            rng,
+        );
         self.rebuild_kernels();
     }
     fn set_diffusion_factor(&mut self, factor: f64) {

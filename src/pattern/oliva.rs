@@ -120,7 +120,13 @@ impl Engine for Oliva {
     }
     fn resize(&mut self, n: usize, rng: &mut Rng) {
         let n = n.max(3);
-        resize_arrays(&mut [&mut self.a, &mut self.b, &mut self.z], n, rng);
+        let j = self.p.source_noise;
+        resize_arrays(
+            &mut [&mut self.a, &mut self.b, &mut self.z],
+            &[0.0, 0.0, j],
+            n,
+            rng,
+        );
         self.an.resize(n, 0.0);
         self.bn.resize(n, 0.0);
     }

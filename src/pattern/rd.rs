@@ -75,6 +75,8 @@ pub struct TwoSpecies<K: Kinetics> {
     base: (f64, f64, f64),
     /// Steps taken per model step (growth by diffusion scaling).
     substeps: usize,
+    /// Relative fluctuation of the source rate given to inserted cells.
+    pub source_jitter: f64,
 }
 
 impl<K: Kinetics> TwoSpecies<K> {
@@ -105,6 +107,7 @@ impl<K: Kinetics> TwoSpecies<K> {
             boundary,
             base: (dt, du, dv),
             substeps: 1,
+            source_jitter: 0.0,
         }
     }
 
@@ -174,7 +177,13 @@ impl<K: Kinetics> Engine for TwoSpecies<K> {
     }
     fn resize(&mut self, n: usize, rng: &mut Rng) {
         let n = n.max(3);
-        resize_arrays(&mut [&mut self.u, &mut self.v, &mut self.rate], n, rng);
+        let j = self.source_jitter;
+        resize_arrays(
+            &mut [&mut self.u, &mut self.v, &mut self.rate],
+            &[0.0, 0.0, j],
+            n,
+            rng,
+        );
         self.un.resize(n, 0.0);
         self.vn.resize(n, 0.0);
     }
@@ -318,6 +327,7 @@ pub(crate) fn as_engine(
         spec.boundary,
     );
     e.rate = source_rates(&m.source, m.rho, m.mu, n, seed);
+    e.source_jitter = m.source.noise;
     perturb(&mut e.u, m.init_noise, seed);
     Ok(e)
 }
@@ -338,6 +348,7 @@ pub(crate) fn ai_engine(
     let ss = ai_steady_state(m)?;
     let mut e = TwoSpecies::new(k, n, ss, m.s, (m.da, m.db), spec.dt, spec.dx, spec.boundary);
     e.rate = source_rates(&m.source, m.s, m.ra, n, seed);
+    e.source_jitter = m.source.noise;
     perturb(&mut e.u, m.init_noise, seed);
     Ok(e)
 }

@@ -52,8 +52,12 @@ pub(crate) mod stream {
     pub const NOISE: u64 = 4;
 }
 
-/// Inserts/removes cells in all `arrays` at the same random places.
-pub(crate) fn resize_arrays(arrays: &mut [&mut Vec<f64>], n: usize, rng: &mut Rng) {
+/// Inserts/removes cells in all `arrays` at the same random places. An
+/// inserted cell of array k takes the mean of its neighbours times
+/// (1 + jitter[k]·(u − ½)), so per-cell sources stay as irregular as at the
+/// start (new cells bring their own fluctuation).
+pub(crate) fn resize_arrays(arrays: &mut [&mut Vec<f64>], jitter: &[f64], n: usize, rng: &mut Rng) {
+    debug_assert_eq!(arrays.len(), jitter.len());
     let Some(len) = arrays.first().map(|a| a.len()) else {
         return;
     };
@@ -61,14 +65,22 @@ pub(crate) fn resize_arrays(arrays: &mut [&mut Vec<f64>], n: usize, rng: &mut Rn
     while len < n {
         // Between cells p−1 and p (p in 1..len), or at an end.
         let p = rng.below(len + 1);
-        for a in arrays.iter_mut() {
+        let u = rng.uniform();
+        for (a, &j) in arrays.iter_mut().zip(jitter) {
             let v = match (p.checked_sub(1).map(|q| a[q]), a.get(p).copied()) {
                 (Some(l), Some(r)) => 0.5 * (l + r),
                 (Some(l), None) => l,
                 (None, Some(r)) => r,
                 (None, None) => 0.0,
             };
-            a.insert(p, v);
+            a.insert(
+                p,
+                if j == 0.0 {
+                    v
+                } else {
+                    v * (1.0 + j * (u - 0.5))
+                },
+            );
         }
         len += 1;
     }
@@ -204,7 +216,7 @@ mod tests {
         let mut b: Vec<f64> = (0..10).map(|i| -(i as f64)).collect();
         let orig = a.clone();
         let mut rng = Rng::new(3);
-        resize_arrays(&mut [&mut a, &mut b], 25, &mut rng);
+        resize_arrays(&mut [&mut a, &mut b], &[0.0, 0.0], 25, &mut rng);
         assert_eq!((a.len(), b.len()), (25, 25));
         // The original values are a subsequence, in order.
         let mut it = a.iter();
@@ -214,7 +226,7 @@ mod tests {
         // Both arrays were split at the same places: b stays −√a-like monotone.
         assert!(b.windows(2).all(|w| w[1] <= w[0]));
         assert!(a.windows(2).all(|w| w[1] >= w[0]));
-        resize_arrays(&mut [&mut a, &mut b], 7, &mut rng);
+        resize_arrays(&mut [&mut a, &mut b], &[0.0, 0.0], 7, &mut rng);
         assert_eq!((a.len(), b.len()), (7, 7));
     }
 

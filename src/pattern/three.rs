@@ -137,8 +137,10 @@ impl Engine for Three {
     }
     fn resize(&mut self, n: usize, rng: &mut Rng) {
         let n = n.max(3);
+        let j = self.p.source_noise;
         resize_arrays(
             &mut [&mut self.a, &mut self.b, &mut self.c, &mut self.s],
+            &[0.0, 0.0, 0.0, j],
             n,
             rng,
         );
