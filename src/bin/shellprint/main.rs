@@ -5,6 +5,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod check;
 mod generate;
 mod pattern;
 mod presets;
@@ -31,6 +32,8 @@ enum Command {
     Send(Box<send::SendArgs>),
     /// List serial ports.
     Ports,
+    /// Check printability against a printer profile (exit 0 pass, 1 fail, 2 bad input).
+    Check(check::CheckArgs),
     /// Simulate a pigmentation pattern and write it as a PNG.
     Pattern(pattern::PatternArgs),
 }
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Presets => presets::run(),
         Command::Send(args) => send::run(*args),
         Command::Ports => send::ports(),
+        Command::Check(args) => check::run(&args),
         Command::Pattern(args) => pattern::run(args),
     };
     match result {
