@@ -10,6 +10,7 @@ pub mod error;
 pub mod gcode;
 pub mod geometry;
 pub mod mesh;
+pub mod pattern;
 pub mod presets;
 pub mod send;
 pub mod solid;

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 mod check;
 mod generate;
+mod pattern;
 mod presets;
 mod send;
 
@@ -33,6 +34,8 @@ enum Command {
     Ports,
     /// Check printability against a printer profile (exit 0 pass, 1 fail, 2 bad input).
     Check(check::CheckArgs),
+    /// Simulate a pigmentation pattern and write it as a PNG.
+    Pattern(pattern::PatternArgs),
 }
 
 /// Exit codes, as documented in the README.
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
         Command::Send(args) => send::run(*args),
         Command::Ports => send::ports(),
         Command::Check(args) => check::run(&args),
+        Command::Pattern(args) => pattern::run(args),
     };
     match result {
         Ok(code) => code,
