@@ -36,6 +36,9 @@ pub struct ShellSpec {
     pub wall: WallSpec,
     #[serde(default)]
     pub mesh: MeshSpec,
+    /// The colour pattern the shell lays down as it grows (a `[pattern]`
+    /// table, or `preset = "NAME"` with overrides).
+    pub pattern: Option<crate::pattern::PatternSpec>,
 }
 
 fn default_size_mm() -> f64 {
@@ -262,6 +265,9 @@ impl ShellSpec {
         }
         if let Some(ap) = &self.aperture {
             ap.curve()?;
+        }
+        if let Some(p) = &self.pattern {
+            p.validate()?;
         }
         Ok(())
     }

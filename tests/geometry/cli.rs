@@ -146,3 +146,35 @@ fn presets_lists_every_shell() {
         assert!(text.contains(name), "{name} missing from\n{text}");
     }
 }
+
+#[test]
+fn shell_presets_name_patterns_that_grow_on_them() {
+    let named: Vec<_> = shellprint::presets::shell_preset_names()
+        .into_iter()
+        .filter(|n| {
+            shellprint::presets::shell_preset(n)
+                .unwrap()
+                .pattern
+                .is_some()
+        })
+        .collect();
+    assert!(named.contains(&"oliva"), "{named:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = shellprint(&["pattern", "--shell", "oliva", "-o", "o.png"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let png = std::fs::read(dir.path().join("o.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    // A shell without a pattern is a clear error.
+    let out = shellprint(
+        &["pattern", "--shell", "nautilus", "-o", "n.png"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--shell"), "{}", stderr(&out));
+    // A bad pattern inside a shell spec names the field.
+    let text = "[model]\nkind = \"raup\"\nr0 = 1.0\nz0 = -1.0\nk = 2.0\ntheta_turns = [-2.0, 2.0]\n[pattern]\npreset = \"oliva-porphyria\"\ncolour_typo = 1\n";
+    std::fs::write(dir.path().join("s.toml"), text).unwrap();
+    let out = shellprint(&["generate", "s.toml", "-o", "s.stl"], dir.path());
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("colour_typo"), "{}", stderr(&out));
+}

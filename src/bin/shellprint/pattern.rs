@@ -11,7 +11,7 @@ use std::process::ExitCode;
 #[derive(Args)]
 pub struct PatternArgs {
     /// A spec file with a `[pattern]` table (or the table's contents alone).
-    #[arg(conflicts_with = "preset", required_unless_present = "preset")]
+    #[arg(conflicts_with = "preset", required_unless_present_any = ["preset", "shell"])]
     spec: Option<PathBuf>,
     /// A pattern preset (see `shellprint presets`).
     #[arg(long)]
@@ -34,6 +34,11 @@ pub struct PatternArgs {
 }
 
 pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
+    let shell_spec = match &args.shell {
+        Some(shell) if Path::new(shell).is_file() => Some(ShellSpec::load(Path::new(shell))?),
+        Some(shell) => Some(shellprint::presets::shell_preset(shell)?),
+        None => None,
+    };
     let mut spec = match (&args.preset, &args.spec) {
         (Some(name), _) => pattern::preset(name)?,
         (None, Some(path)) => {
@@ -48,23 +53,25 @@ pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
             }
             spec
         }
-        (None, None) => unreachable!("clap requires a spec or a preset"),
+        // `--shell` alone: the shell's own `[pattern]`.
+        (None, None) => match shell_spec.as_ref().and_then(|s| s.pattern.clone()) {
+            Some(p) => p,
+            None => anyhow::bail!(shellprint::Error::spec(
+                "--shell",
+                "this shell names no [pattern]; give --preset NAME or a pattern spec"
+            )),
+        },
     };
     if let Some(seed) = args.seed {
         spec.seed = seed;
     }
-    let (field, map) = match &args.shell {
+    let (field, map) = match &shell_spec {
         None => {
             let field = pattern::simulate(&spec)?;
             let map = ColourMap::new(&spec.colour, &field)?;
             (field, map)
         }
-        Some(shell) => {
-            let shell_spec = if Path::new(shell).is_file() {
-                ShellSpec::load(Path::new(shell))?
-            } else {
-                shellprint::presets::shell_preset(shell)?
-            };
+        Some(shell_spec) => {
             let surfaces = shell_spec.surfaces()?;
             let sp = SurfacePattern::new(&spec, surfaces.base.as_ref())?;
             (sp.field().clone(), sp.colour_map().clone())

@@ -12,6 +12,13 @@ pub fn run() -> Result<ExitCode> {
             .unwrap_or_default();
         println!("  {name:<22} {description}");
     }
+    println!(
+        "\nPattern presets (shellprint pattern --preset NAME; [pattern] preset = \"NAME\" in a shell):"
+    );
+    for name in shellprint::pattern::preset_names() {
+        let description = shellprint::pattern::preset_description(name).unwrap_or_default();
+        println!("  {name:<22} {description}");
+    }
     println!("\nPrinter profiles (shellprint check --profile NAME, or a path to your own TOML):");
     for name in shellprint::check::profile::names() {
         let description = shellprint::check::profile::load(name)
