@@ -100,22 +100,28 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
     let loop_len = s.len() + chord_points;
     let theta = row_samples(surface, &s, loop_len, t0, t1, tol)?;
 
-    // Outer and inner walls, plus caps: at most ~4 triangles per grid point.
-    let estimate = 4 * loop_len as u64 * theta.len() as u64;
-    if estimate > opts.max_triangles {
-        return Err(Error::spec(
-            "mesh.chord_tol_mm",
-            format!(
-                "{tol} mm would need about {estimate} triangles, more than mesh.max_triangles = {}; raise the tolerance (--tolerance) or max_triangles",
-                opts.max_triangles
-            ),
-        ));
-    }
+    // The outer wall alone: two triangles per grid point (the solid adds
+    // the inner wall's share once it knows where the cavity runs).
+    check_triangle_budget(2 * loop_len as u64 * theta.len() as u64, opts)?;
     Ok(Grid {
         s,
         chord_points,
         theta,
     })
+}
+
+/// Refuses a mesh of `estimate` triangles over the budget, naming the knobs.
+pub fn check_triangle_budget(estimate: u64, opts: &TessellationOptions) -> Result<()> {
+    if estimate > opts.max_triangles {
+        return Err(Error::spec(
+            "mesh.chord_tol_mm",
+            format!(
+                "{} mm would need about {estimate} triangles, more than mesh.max_triangles = {}; raise the tolerance (--tolerance) or max_triangles",
+                opts.chord_tol_mm, opts.max_triangles
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// s samples that keep every chord within `tol` of the curve on the given

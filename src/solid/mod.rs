@@ -114,6 +114,8 @@ pub fn build_from_surfaces(
         start = start.max(grid.theta.partition_point(|&t| t < t_min));
     }
     let cavity_rows = if start < nt { Some(start) } else { None };
+    let inner_rows = cavity_rows.map_or(0, |i0| nt - i0);
+    crate::tessellate::check_triangle_budget(2 * (m * (nt + inner_rows)) as u64, opts)?;
 
     let mut inner_collapse: Vec<Vec<(u32, u32)>> = Vec::new();
     if let Some(i0) = cavity_rows {
