@@ -1009,3 +1009,43 @@ fn fdm_profile_machine_table_reads_in_the_senders_lint() {
         );
     }
 }
+
+/// `send --profile NAME` takes the built-in profile's `[machine]` table.
+#[test]
+fn send_takes_a_builtin_profile_by_name() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/square.gcode");
+    let run = |profile: &str| {
+        std::process::Command::new("timeout")
+            .args([
+                "60",
+                env!("CARGO_BIN_EXE_shellprint"),
+                "send",
+                example,
+                "--port",
+                "mock",
+            ])
+            .args([
+                "--profile",
+                profile,
+                "--mock-time-scale",
+                "1000",
+                "--timeout-scale",
+                "1000",
+            ])
+            .output()
+            .unwrap()
+    };
+    let ok = run("fdm-pla-0.4");
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&ok.stdout).contains("sent completely")
+            || String::from_utf8_lossy(&ok.stderr).contains("sent completely")
+    );
+    let resin = run("resin-msla");
+    assert_eq!(resin.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&resin.stderr).contains("no [machine] table"));
+}

@@ -130,6 +130,23 @@ pub fn names() -> Vec<&'static str> {
     BUILTIN.iter().map(|(n, _)| *n).collect()
 }
 
+/// The TOML text of a built-in profile.
+pub fn builtin_text(name: &str) -> Result<&'static str> {
+    BUILTIN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+        .ok_or_else(|| {
+            Error::spec(
+                "profile",
+                format!(
+                    "unknown profile `{name}`; built-in profiles: {} (or give a path to a .toml file)",
+                    names().join(", ")
+                ),
+            )
+        })
+}
+
 /// A built-in profile by name, or a profile file by path (anything that
 /// ends in `.toml` or contains a path separator is taken as a path).
 pub fn load(name_or_path: &str) -> Result<Profile> {

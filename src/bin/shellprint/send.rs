@@ -22,7 +22,8 @@ pub struct SendArgs {
     /// Baud rate (default: the profile's `machine.baud`, else 115200).
     #[arg(long)]
     pub baud: Option<u32>,
-    /// Printer profile (TOML); its `[machine]` table gives the lint's limits and the baud rate.
+    /// Printer profile: a name from `shellprint presets` or a TOML file; its
+    /// `[machine]` table gives the lint's limits and the baud rate.
     #[arg(long)]
     pub profile: Option<PathBuf>,
     #[arg(long)]
@@ -72,9 +73,15 @@ pub struct SendArgs {
 
 fn limits(args: &SendArgs) -> anyhow::Result<MachineLimits> {
     let mut l = match &args.profile {
-        Some(p) => {
+        Some(p) if p.is_file() => {
             let text = std::fs::read_to_string(p).map_err(|e| shellprint::Error::io(p, e))?;
             MachineLimits::from_profile_toml(&text, &p.display().to_string())?
+        }
+        Some(name) => {
+            // A built-in profile, by name: the same `[machine]` table.
+            let name = name.display().to_string();
+            let text = shellprint::check::profile::builtin_text(&name)?;
+            MachineLimits::from_profile_toml(text, &format!("profile {name}"))?
         }
         None => MachineLimits::default(),
     };
