@@ -195,7 +195,17 @@ impl LoopFrame {
                 }
                 trimmed &= crossing.is_some();
                 let x = crossing.unwrap_or(prev.0);
-                points[c.j] = x;
+                // The corner's inner point is where the trimmed boundary
+                // leaves the chord's offset line, which stays in the plane;
+                // the step to the arc's offset (which leaves the plane along
+                // the 3-D normal) comes after it, on the arc side.
+                let along = (plane.project(x) - line_start).dot(dir) / dir.length_squared();
+                let line_start_3d = p - t * c.n_chord;
+                let line_end_3d = match chord.last() {
+                    Some(&j) => points[j],
+                    None => self.points[if ci == 0 { ns - 1 } else { 0 }],
+                };
+                points[c.j] = line_start_3d + along * (line_end_3d - line_start_3d);
                 normals[c.j] = -(c.n_arc + c.n_chord).normalize_or_zero();
                 let x2 = plane.project(x);
                 for &j in &chord {

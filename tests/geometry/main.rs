@@ -57,11 +57,6 @@ fn arc_panels(spec: &ShellSpec) -> usize {
     }
 }
 
-/// The one preset whose mesh and reference still differ by more than 0.5%
-/// (0.7%: its short chord's trimmed corners; see the README's known
-/// limitations). It is held to 1% until that is resolved.
-const KNOWN_VOLUME_GAP: &str = "boat-ear-moon";
-
 #[test]
 fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
     let names = shell_preset_names();
