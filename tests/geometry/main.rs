@@ -87,12 +87,7 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
             100.0 * rel
         );
         eprintln!("{line}");
-        let bound = if name == KNOWN_VOLUME_GAP {
-            0.01
-        } else {
-            0.005
-        };
-        if rel >= bound {
+        if rel >= 0.005 {
             failures.push(line);
         }
     }
