@@ -131,7 +131,9 @@ pub fn build_from_surfaces(
                 let inner = f.offset_inward(thickness_mm);
                 p.copy_from_slice(&inner.points);
                 n.copy_from_slice(&inner.normals);
-                inner.collapsed
+                let mut collapsed = inner.collapsed;
+                collapsed.sort_unstable();
+                collapsed
             })
             .collect();
         positions.extend_from_slice(&ip);
@@ -198,7 +200,8 @@ struct Assembly<'a> {
     apex_point: bool,
     inner_start: Option<u32>,
     inner_base: u32,
-    /// Per inner row: (column, corner column it collapses onto).
+    /// Per inner row: (column, corner column it collapses onto), sorted by
+    /// column.
     inner_collapse: &'a [Vec<(u32, u32)>],
 }
 
@@ -213,10 +216,10 @@ impl Assembly<'_> {
     fn inner(&self, i: u32, j: u32) -> u32 {
         let i0 = self.inner_start.unwrap_or(0);
         let j = j % self.m;
-        let j = self.inner_collapse[(i - i0) as usize]
-            .iter()
-            .find(|&&(c, _)| c == j)
-            .map_or(j, |&(_, to)| to);
+        let collapsed = &self.inner_collapse[(i - i0) as usize];
+        let j = collapsed
+            .binary_search_by_key(&j, |&(c, _)| c)
+            .map_or(j, |k| collapsed[k].1);
         self.inner_base + (i - i0) * self.m + j
     }
 
