@@ -16,11 +16,16 @@ where
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let tmp = tempfile::Builder::new()
-        .prefix(".shellprint-")
-        .suffix(".part")
-        .tempfile_in(dir)
-        .map_err(|e| Error::io(dir, e))?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".shellprint-").suffix(".part");
+    // Temporary files are private (0600) by default; the result is an
+    // ordinary output file, so ask for 0666 and let the umask decide.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let tmp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
     {
         let mut out = BufWriter::with_capacity(1 << 20, tmp.as_file());
         write(&mut out).map_err(|e| Error::io(path, e))?;

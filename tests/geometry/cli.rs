@@ -178,3 +178,34 @@ fn shell_presets_name_patterns_that_grow_on_them() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("colour_typo"), "{}", stderr(&out));
 }
+
+/// Outputs get the permissions of any new file (the umask's), not the
+/// private 0600 of the temporary file they were written to.
+#[cfg(unix)]
+#[test]
+fn outputs_have_ordinary_file_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let out = shellprint(
+        &[
+            "generate",
+            "--preset",
+            "patella",
+            "--tolerance",
+            "0.02",
+            "-o",
+            "p.stl",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    std::fs::File::create(dir.path().join("plain")).unwrap();
+    let mode = |name: &str| {
+        std::fs::metadata(dir.path().join(name))
+            .unwrap()
+            .permissions()
+            .mode()
+            & 0o777
+    };
+    assert_eq!(mode("p.stl"), mode("plain"));
+}
