@@ -12,6 +12,11 @@ use shellprint::tessellate::TessellationOptions;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// Coarsest default chord tolerance for checking a generated shell, in mm:
+/// far below any process's minimum wall, and a few times fewer triangles
+/// than the default for writing.
+const CHECK_CHORD_TOL_MM: f64 = 0.002;
+
 #[derive(Args, Debug)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["file", "preset", "spec"])))]
 pub struct CheckArgs {
@@ -34,7 +39,9 @@ pub struct CheckArgs {
     #[arg(long, value_name = "MM", conflicts_with = "file")]
     pub thickness_mm: Option<f64>,
 
-    /// With --preset/--spec: chord tolerance of the tessellation, in mm.
+    /// With --preset/--spec: chord tolerance of the tessellation, in mm
+    /// (default: the spec's, but no finer than 0.002 mm: walls and overhangs
+    /// need no finer mesh, and the check runs several times faster).
     #[arg(long, value_name = "MM", conflicts_with = "file")]
     pub tolerance: Option<f64>,
 
@@ -124,8 +131,9 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
     if let Some(v) = args.thickness_mm {
         spec.wall.thickness_mm = v;
     }
-    if let Some(v) = args.tolerance {
-        spec.mesh.chord_tol_mm = v;
+    match args.tolerance {
+        Some(v) => spec.mesh.chord_tol_mm = v,
+        None => spec.mesh.chord_tol_mm = spec.mesh.chord_tol_mm.max(CHECK_CHORD_TOL_MM),
     }
     spec.validate()?;
     let solid = build(&spec)?;
