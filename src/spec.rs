@@ -214,8 +214,6 @@ pub struct ShellSurfaces {
     pub outer: Box<dyn Surface>,
     /// The same shell without relief: the inner wall is offset from it.
     pub base: Box<dyn Surface>,
-    /// Model units → mm.
-    pub scale: f64,
 }
 
 impl ShellSpec {
@@ -293,7 +291,6 @@ impl ShellSpec {
                 inner: base,
                 factor: scale,
             }),
-            scale,
         })
     }
 

@@ -5,13 +5,7 @@
 /// aperture of a 60 mm shell gets well over 500 points (pattern resolution).
 pub const DEFAULT_CHORD_TOL_MM: f64 = 0.0004;
 
-/// Step for central finite differences in parameter space (radians).
-pub const FD_STEP: f64 = 1e-6;
-
 /// An inner wall is only laid where the smallest radius of curvature of the
 /// outer wall is at least this multiple of the wall thickness; closer than
 /// that the offset surface would fold over itself.
 pub const OFFSET_CURVATURE_MARGIN: f64 = 1.25;
-
-/// Squared length below which a vector is treated as zero (degenerate point).
-pub const DEGENERATE_SQ: f64 = 1e-24;

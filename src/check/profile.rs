@@ -63,18 +63,9 @@ impl BuildVolume {
     }
 }
 
-/// What the serial sender needs to refuse commands the machine cannot take.
-/// Exactly these fields; required for every profile G-code is sent to.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Machine {
-    pub max_hotend_c: f64,
-    pub max_bed_c: f64,
-    pub bed_x_mm: f64,
-    pub bed_y_mm: f64,
-    pub bed_z_mm: f64,
-    pub baud: u32,
-}
+/// What the serial sender needs to refuse commands the machine cannot take:
+/// the sender's own `[machine]` table, one definition for both.
+pub type Machine = crate::gcode::lint::MachineLimits;
 
 /// What a slicer needs for an FDM machine.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -217,14 +208,10 @@ impl Profile {
                     "an FDM profile needs a [machine] table (max_hotend_c, max_bed_c, bed_x_mm, bed_y_mm, bed_z_mm, baud)".into(),
                 ));
             };
-            positive("machine.max_hotend_c", m.max_hotend_c)?;
-            positive("machine.max_bed_c", m.max_bed_c)?;
-            positive("machine.bed_x_mm", m.bed_x_mm)?;
-            positive("machine.bed_y_mm", m.bed_y_mm)?;
-            positive("machine.bed_z_mm", m.bed_z_mm)?;
-            if m.baud == 0 {
-                return Err(bad("machine.baud", "must be positive".into()));
-            }
+            m.validate().map_err(|e| Error::Parse {
+                file: file.to_string(),
+                message: e.to_string(),
+            })?;
             let bv = &self.build_volume;
             if bv.x_mm > m.bed_x_mm || bv.y_mm > m.bed_y_mm || bv.z_mm > m.bed_z_mm {
                 return Err(bad(

@@ -18,9 +18,10 @@ pub const BED_TOLERANCE_MM: f64 = 0.5;
 pub const MAX_LISTED_PROBLEMS: usize = 20;
 
 /// The printer limits the lint checks against: the `[machine]` table of a
-/// printer profile, or built-in defaults.
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
-#[serde(default)]
+/// printer profile (fields it leaves out keep the defaults; unknown ones are
+/// refused), or built-in defaults.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct MachineLimits {
     pub max_hotend_c: f64,
     pub max_bed_c: f64,
@@ -345,9 +346,12 @@ mod tests {
 
     #[test]
     fn limits_from_profile() {
-        let toml =
-            "[printer]\nname='x'\n[machine]\nmax_hotend_c = 300\nbed_x_mm = 250\nextra = 1\n";
+        let toml = "[printer]\nname='x'\n[machine]\nmax_hotend_c = 300\nbed_x_mm = 250\n";
         let l = MachineLimits::from_profile_toml(toml, "p.toml").unwrap();
+        // A misspelt limit is refused, not silently replaced by a default.
+        let e = MachineLimits::from_profile_toml("[machine]\nmax_hotend = 400\n", "p.toml")
+            .unwrap_err();
+        assert!(e.to_string().contains("max_hotend"), "{e}");
         assert_eq!(l.max_hotend_c, 300.0);
         assert_eq!(l.bed_x_mm, 250.0);
         assert_eq!(l.max_bed_c, 110.0);

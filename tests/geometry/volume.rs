@@ -20,20 +20,23 @@ const GL_W: [f64; 4] = [
     0.347_854_845_137_453_9,
 ];
 
-/// ∫ f over [a, b] with `panels` Gauss–Legendre panels.
+/// Four-point Gauss–Legendre rule on panel `k` of `panels` over [a, b].
+fn panel(a: f64, b: f64, panels: usize, k: usize, f: &dyn Fn(f64) -> f64) -> f64 {
+    let h = (b - a) / panels as f64;
+    let mid = a + h * (k as f64 + 0.5);
+    (0..4)
+        .map(|q| GL_W[q] * f(mid + 0.5 * h * GL_X[q]))
+        .sum::<f64>()
+        * 0.5
+        * h
+}
+
+/// ∫ f over [a, b] with `panels` Gauss–Legendre panels, in parallel.
 pub fn integrate(a: f64, b: f64, panels: usize, f: &(dyn Fn(f64) -> f64 + Sync)) -> f64 {
     use rayon::prelude::*;
-    let h = (b - a) / panels as f64;
     (0..panels)
         .into_par_iter()
-        .map(|k| {
-            let mid = a + h * (k as f64 + 0.5);
-            (0..4)
-                .map(|q| GL_W[q] * f(mid + 0.5 * h * GL_X[q]))
-                .sum::<f64>()
-                * 0.5
-                * h
-        })
+        .map(|k| panel(a, b, panels, k, f))
         .sum()
 }
 
@@ -277,17 +280,7 @@ pub fn tube_flux<F: Fn(f64) -> DVec3>(
 
 /// Sequential ∫ f over [a, b] (for use inside a parallel integral).
 fn integrate_seq(a: f64, b: f64, panels: usize, f: &dyn Fn(f64) -> f64) -> f64 {
-    let h = (b - a) / panels as f64;
-    (0..panels)
-        .map(|k| {
-            let mid = a + h * (k as f64 + 0.5);
-            (0..4)
-                .map(|q| GL_W[q] * f(mid + 0.5 * h * GL_X[q]))
-                .sum::<f64>()
-                * 0.5
-                * h
-        })
-        .sum()
+    (0..panels).map(|k| panel(a, b, panels, k, f)).sum()
 }
 
 /// Flux through the fan from the loop's length-weighted centroid:

@@ -139,9 +139,17 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
             solid.thickness_mm
         ),
     }
+    if solid.apex_point {
+        println!("  the apex has zero radius: closed in a point");
+    }
     if solid.overlap.any() {
+        let from = solid
+            .overlap
+            .first_theta
+            .map(|t| format!(" from turn {:.1}", t / std::f64::consts::TAU))
+            .unwrap_or_default();
         println!(
-            "  whorls overlap in {} of {} sampled rows (up to {:.0}% of a loop): one closed surface, self-intersecting there",
+            "  whorls overlap in {} of {} sampled rows{from} (up to {:.0}% of a loop): one closed surface, self-intersecting there",
             solid.overlap.overlapping_rows,
             solid.overlap.sampled_rows,
             100.0 * solid.overlap.max_fraction
