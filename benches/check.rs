@@ -4,8 +4,9 @@
 //! `cargo bench --bench check` (optionally `-- N` for the longitude count).
 
 use glam::DVec3;
-use shellprint::check::{self, CheckOptions, profile};
+use shellprint::check::{self, CheckOptions};
 use shellprint::mesh::Mesh;
+use shellprint::printer as profile;
 use std::time::Instant;
 
 /// UV sphere with `n` longitudes and `n / 2` latitude bands, outward.

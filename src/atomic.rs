@@ -25,12 +25,14 @@ where
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
-    let tmp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
+    let tmp = builder
+        .tempfile_in(dir)
+        .map_err(|e| Error::write(path, e))?;
     {
         let mut out = BufWriter::with_capacity(1 << 20, tmp.as_file());
-        write(&mut out).map_err(|e| Error::io(path, e))?;
-        out.flush().map_err(|e| Error::io(path, e))?;
+        write(&mut out).map_err(|e| Error::write(path, e))?;
+        out.flush().map_err(|e| Error::write(path, e))?;
     }
-    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
+    tmp.persist(path).map_err(|e| Error::write(path, e.error))?;
     Ok(())
 }

@@ -16,8 +16,18 @@ pub enum Error {
     #[error("unknown preset `{name}`; run `shellprint presets` to list them")]
     UnknownPreset { name: String },
 
+    /// An input that cannot be read (missing, unreadable): the user's.
     #[error("{path}: {source}")]
     Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// An output that could not be written (disk full, file-size limit,
+    /// permissions): a failure of the machine, not of the input.
+    #[error("writing {path}: {source}")]
+    Write {
         path: PathBuf,
         #[source]
         source: std::io::Error,
@@ -44,11 +54,37 @@ impl Error {
         }
     }
 
-    /// Whether this error is the user's input (exit code 2) rather than a
-    /// failed computation.
-    pub fn is_user_input(&self) -> bool {
-        !matches!(self, Error::Geometry(_))
+    pub fn write(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Write {
+            path: path.into(),
+            source,
+        }
     }
+
+    /// What kind of failure this is, for the exit code.
+    pub fn class(&self) -> ErrorClass {
+        match self {
+            Error::Geometry(_) => ErrorClass::Printability,
+            Error::Write { .. } => ErrorClass::Runtime,
+            _ => ErrorClass::BadInput,
+        }
+    }
+
+    /// Whether this error is the user's input (exit code 2).
+    pub fn is_user_input(&self) -> bool {
+        self.class() == ErrorClass::BadInput
+    }
+}
+
+/// The three ways a run can fail, as the command line reports them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorClass {
+    /// The input is wrong: a field, a file, a line (exit code 2).
+    BadInput,
+    /// The input is valid but the shape or job cannot be made (exit code 1).
+    Printability,
+    /// The disk or the device failed (exit code 3).
+    Runtime,
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

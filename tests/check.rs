@@ -2,8 +2,9 @@
 //! watertightness, and the `check` command's exit codes on bad input.
 
 use glam::DVec3;
-use shellprint::check::{self, CheckOptions, Orient, Profile, profile};
+use shellprint::check::{self, CheckOptions, Orient, Profile};
 use shellprint::mesh::Mesh;
+use shellprint::printer as profile;
 use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
@@ -532,7 +533,7 @@ fn bin() -> Command {
 }
 
 fn write_binary_stl(path: &Path, m: &Mesh) {
-    shellprint::stl::write_stl(m, path).unwrap();
+    shellprint::mesh::io::stl::write_stl(m, path).unwrap();
 }
 
 fn write_3mf(path: &Path, m: &Mesh) {
@@ -622,7 +623,7 @@ fn three_mf_and_ascii_stl_read_like_binary_stl() {
     let m = spherical_shell(20.0, 2.0, 2);
     let p3 = dir.path().join("shell.3mf");
     write_3mf(&p3, &m);
-    let from_3mf = check::input::load_mesh(&p3).unwrap();
+    let from_3mf = shellprint::mesh::io::read::load_mesh(&p3).unwrap();
     assert_eq!(from_3mf.triangles, m.triangles);
     let lifted = m.positions[7] + DVec3::new(0.0, 0.0, 5.0); // 0.5 cm translation
     assert!((from_3mf.positions[7] - lifted).length() < 1e-9);
@@ -642,7 +643,7 @@ fn three_mf_and_ascii_stl_read_like_binary_stl() {
     }
     s.push_str("endsolid test\n");
     std::fs::write(&ascii, &s).unwrap();
-    let a = check::input::load_mesh(&ascii).unwrap();
+    let a = shellprint::mesh::io::read::load_mesh(&ascii).unwrap();
     assert_eq!(a.triangles.len(), m.triangles.len());
     assert_eq!(a.positions.len(), m.positions.len()); // welded
     assert!(a.topology().is_closed_oriented());
@@ -650,7 +651,7 @@ fn three_mf_and_ascii_stl_read_like_binary_stl() {
     // Truncated ASCII: cut in the middle of a facet.
     let cut = dir.path().join("cut.stl");
     std::fs::write(&cut, &s[..s.len() / 2]).unwrap();
-    let e = check::input::load_mesh(&cut).unwrap_err();
+    let e = shellprint::mesh::io::read::load_mesh(&cut).unwrap_err();
     assert!(e.is_user_input());
     assert!(e.to_string().contains("cut.stl"), "{e}");
 }
@@ -864,11 +865,11 @@ fn force_writes_a_failing_shell_and_says_so() {
 
 #[test]
 fn generated_solid_is_checked_with_its_analytic_normals() {
-    let mut spec = shellprint::presets::shell_preset("patella").unwrap();
+    let mut spec = shellprint::shell::presets::shell_preset("patella").unwrap();
     spec.mesh.chord_tol_mm = 0.02;
-    let solid = shellprint::solid::build_solid(
+    let solid = shellprint::mesh::build::build_solid(
         &spec,
-        &shellprint::tessellate::TessellationOptions::from_spec(&spec),
+        &shellprint::mesh::tessellate::TessellationOptions::from_spec(&spec),
     )
     .unwrap();
     let r =

@@ -4,12 +4,12 @@
 
 use glam::DVec3;
 use shellprint::Error;
-use shellprint::geometry::{Surface, SurfacePoint};
 use shellprint::pattern::rd::{AiKinetics, AsKinetics, Kinetics, TwoSpecies};
 use shellprint::pattern::spec::Boundary;
 use shellprint::pattern::{
     self, ColourMap, GrowthMap, PatternSpec, SurfacePattern, output, preset, preset_names,
 };
+use shellprint::shell::surface::{Surface, SurfacePoint};
 
 // ---------------------------------------------------------------------------
 // Linear-stability oracle (patterns.md §5)
@@ -1343,7 +1343,7 @@ fn patterns_follow_real_shell_presets() {
         ("conus", "ai-stripes"),
         ("turritella", "rule-30"),
     ] {
-        let surfaces = shellprint::presets::shell_preset(shell)
+        let surfaces = shellprint::shell::presets::shell_preset(shell)
             .unwrap()
             .surfaces()
             .unwrap();
@@ -1382,7 +1382,7 @@ fn patterns_follow_real_shell_presets() {
 fn a_dead_young_aperture_does_not_blow_up() {
     // Conus widens fast: at the apex the few cells' waves die out, the hormone
     // falls towards 0 and b's decay must stay bounded (no NaN).
-    let surfaces = shellprint::presets::shell_preset("conus")
+    let surfaces = shellprint::shell::presets::shell_preset("conus")
         .unwrap()
         .surfaces()
         .unwrap();

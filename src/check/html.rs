@@ -1,7 +1,7 @@
 //! The HTML report: the verdict, the figures, and the picture embedded as a
 //! base64 PNG, in one self-contained file.
 
-use super::render::{self, COLOUR_INTERSECTING, COLOUR_OVERHANG, COLOUR_PART, COLOUR_THIN};
+use super::picture::{COLOUR_INTERSECTING, COLOUR_OVERHANG, COLOUR_PART, COLOUR_THIN, picture};
 use super::report::Report;
 use crate::atomic::write_atomic;
 use crate::error::Result;
@@ -47,8 +47,8 @@ fn swatch(c: [u8; 3]) -> String {
 
 /// The report as an HTML page, with the picture of `mesh`.
 pub fn html(report: &Report, mesh: &Mesh) -> String {
-    let img = render::render(mesh, &report.detail, report.profile.min_wall_mm);
-    let png = render::to_png(&img);
+    let img = picture(mesh, &report.detail, report.profile.min_wall_mm);
+    let png = crate::render::png::to_bytes(&img);
     let mut h = String::new();
     let verdict = if report.pass { "PASS" } else { "FAIL" };
     let colour = if report.pass { "#1a7f37" } else { "#c62828" };

@@ -3,8 +3,10 @@
 //! Candidates are the six axis directions and a Fibonacci sphere, then the
 //! best is refined by a shrinking local search.
 
+use super::options::{
+    ORIENT_REFINE_STEPS, ORIENT_SAMPLES, ORIENT_SEARCH_TRIANGLES, ORIENT_TIE_REL,
+};
 use super::overhang::{Score, TriangleGeometry, score};
-use super::{ORIENT_REFINE_STEPS, ORIENT_SAMPLES, ORIENT_SEARCH_TRIANGLES, ORIENT_TIE_REL};
 use crate::mesh::Mesh;
 use glam::DVec3;
 

@@ -3,7 +3,7 @@
 //! from the vertical has a downward normal component sin α; it overhangs
 //! when α exceeds the limit. Triangles resting on the bed do not count.
 
-use super::BED_CONTACT_MM;
+use super::options::BED_CONTACT_MM;
 use crate::mesh::Mesh;
 use glam::DVec3;
 use rayon::prelude::*;

@@ -2,13 +2,13 @@
 //! stable JSON schema `shellprint-check/1` documented in the README, and
 //! prints a short summary for the terminal.
 
-use super::CheckOptions;
+use super::options::{CheckOptions, Orient};
 use super::overhang::Score;
-use super::profile::{Process, Profile};
 use super::thickness::Thickness;
 use super::volume::Fit;
 use super::watertight::{FindingKind, Watertight};
 use crate::mesh::Mesh;
+use crate::printer::{Process, Profile};
 use glam::DVec3;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -232,9 +232,9 @@ impl Report {
             ));
         }
         let orientation = match p.opts.orient {
-            super::Orient::AsIs => "as-is",
-            super::Orient::Auto => "auto",
-            super::Orient::Up(_) => "given",
+            Orient::AsIs => "as-is",
+            Orient::Auto => "auto",
+            Orient::Up(_) => "given",
         };
         Report {
             schema: SCHEMA,

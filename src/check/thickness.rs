@@ -3,9 +3,9 @@
 //! vertex's own triangles skipped). Minimum, percentiles, and the connected
 //! regions thinner than the profile's minimum, with their area and place.
 
-use super::bvh::Bvh;
-use super::{BURIED_PROBE_REL, MAX_REGIONS, RAY_T_MIN_REL, THIN_TOLERANCE_MM};
+use super::options::{BURIED_PROBE_REL, MAX_REGIONS, RAY_T_MIN_REL, THIN_TOLERANCE_MM};
 use crate::mesh::Mesh;
+use crate::mesh::bvh::Bvh;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;

@@ -1,8 +1,8 @@
 //! Build volume fit, in the build orientation (also tried turned 90° about
 //! the vertical), and by how much the part does not fit.
 
-use super::profile::BuildVolume;
 use crate::mesh::Mesh;
+use crate::printer::BuildVolume;
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 use serde::Serialize;

@@ -2,10 +2,10 @@
 //! inward shells, degenerate and duplicated triangles, self-intersections,
 //! number of shells. Each finding says where (triangles, vertices, a point).
 
-use super::bvh::Bvh;
-use super::intersect::mesh_triangles_intersect;
-use super::{DEGENERATE_REL_AREA, MAX_FINDINGS_PER_KIND, WINDING_RAY_DIR};
+use super::options::{DEGENERATE_REL_AREA, MAX_FINDINGS_PER_KIND, WINDING_RAY_DIR};
 use crate::mesh::Mesh;
+use crate::mesh::bvh::Bvh;
+use crate::mesh::intersect::mesh_triangles_intersect;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;

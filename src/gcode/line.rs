@@ -98,10 +98,10 @@ pub fn parse(raw: &str) -> Result<Option<GcodeLine>, ParseError> {
             s = rest[digits..].trim_start();
         }
     }
-    if let Some(i) = s.rfind('*') {
-        if s[i + 1..].trim().bytes().all(|b| b.is_ascii_digit()) {
-            s = s[..i].trim_end();
-        }
+    if let Some(i) = s.rfind('*')
+        && s[i + 1..].trim().bytes().all(|b| b.is_ascii_digit())
+    {
+        s = s[..i].trim_end();
     }
     if s.is_empty() {
         return Ok(None);

@@ -60,10 +60,10 @@ impl MachineState {
         let mut eff = Effect::default();
         let c = l.code;
         if l.is_move() {
-            if let Some(f) = l.get('F') {
-                if f > 0.0 {
-                    self.feedrate_mm_min = f;
-                }
+            if let Some(f) = l.get('F')
+                && f > 0.0
+            {
+                self.feedrate_mm_min = f;
             }
             let before = self.logical_mm;
             for (i, a) in AXES.iter().enumerate() {

@@ -1,8 +1,8 @@
 //! Cellular automata: Wolfram's elementary rules 0–255 and k-colour
 //! totalistic rules, optionally box-smoothed for display.
 
+use super::engine::{Engine, stream};
 use super::rng::Rng;
-use super::sim::{Engine, stream};
 use super::spec::{
     Boundary, CaInit, Elementary as ElementarySpec, MultiState as MultiSpec, PatternSpec,
 };

@@ -22,7 +22,7 @@ impl Field {
 
     /// A field of equal rows from plain values (row-major), e.g. for tests.
     pub fn from_rows(cells: usize, values: Vec<f64>) -> Self {
-        assert!(cells > 0 && values.len() % cells == 0);
+        assert!(cells > 0 && values.len().is_multiple_of(cells));
         let rows = values.len() / cells;
         Field {
             row_start: (0..=rows).map(|r| r * cells).collect(),

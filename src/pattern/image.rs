@@ -1,8 +1,8 @@
 //! A PNG laid over the shell's (s, t) domain: x along the aperture, y along
 //! growth (top row first), sampled bilinearly at each row's cells.
 
+use super::engine::Engine;
 use super::rng::Rng;
-use super::sim::Engine;
 use super::spec::ImageModel;
 use crate::error::{Error, Result};
 use std::path::Path;

@@ -15,6 +15,7 @@
 pub mod automata;
 pub mod colour;
 pub mod detmath;
+pub(crate) mod engine;
 pub mod field;
 pub mod growth;
 pub mod image;
@@ -22,36 +23,26 @@ pub(crate) mod neural;
 pub mod noise;
 pub(crate) mod oliva;
 pub mod output;
+mod palette;
 mod presets;
 pub mod rd;
 pub mod rng;
 pub(crate) mod sim;
 pub mod spec;
+pub mod surface;
 pub mod three;
 
 pub use colour::ColourMap;
 pub use field::Field;
-pub use growth::{GrowthMap, SurfacePattern};
-pub use presets::{preset, preset_description, preset_names, preset_text};
+pub use growth::GrowthMap;
+pub use presets::{preset_description, preset_names, preset_text};
+pub use sim::{simulate, simulate_grown};
 pub use spec::{Boundary, Model, PatternSpec};
+pub use surface::SurfacePattern;
 
 use crate::error::Result;
 
-/// Simulates `spec` on a fixed aperture of `spec.cells` cells: `spec.rows`
-/// rows, row 0 the start, row r after r·`steps_per_row` steps.
-pub fn simulate(spec: &PatternSpec) -> Result<Field> {
-    sim::run(spec, None, None)
-}
-
-/// Simulates `spec` in step with a growing aperture: with
-/// `growth = "insert-cells"` each row has the map's cell count (cells are
-/// inserted at random places as the aperture widens); with
-/// `growth = "scale-diffusion"` the grid stays at `spec.cells` and every
-/// diffusion constant is divided by the squared aperture scale (sub-stepping
-/// where that would break the explicit-Euler limit).
-pub fn simulate_grown(spec: &PatternSpec, growth: &GrowthMap) -> Result<Field> {
-    match spec.growth {
-        spec::GrowthMode::InsertCells => sim::run(spec, Some(growth.cells_per_row()), None),
-        spec::GrowthMode::ScaleDiffusion => sim::run(spec, None, Some(&growth.diffusion_factors())),
-    }
+/// The named pattern preset, parsed and validated.
+pub fn preset(name: &str) -> Result<PatternSpec> {
+    PatternSpec::preset(name)
 }

@@ -4,8 +4,8 @@
 //! slowly decaying memories.
 
 use super::detmath;
+use super::engine::{Engine, resize_arrays, stream};
 use super::rng::Rng;
-use super::sim::{Engine, resize_arrays, stream};
 use super::spec::{Boundary, ExcitationInhibition, PatternSpec};
 
 pub(crate) struct Neural {

@@ -1,9 +1,9 @@
 //! Fractal Brownian motion: octaves of value noise on the (cell, row)
 //! lattice, from an integer hash, with basic float operations only.
 
+use super::engine::{Engine, stream};
 use super::field::Field;
 use super::rng::{Rng, hash01};
-use super::sim::{Engine, stream};
 use super::spec::{Fbm, NoiseMode, NoiseSpec};
 
 fn smooth(t: f64) -> f64 {

@@ -2,8 +2,8 @@
 //! non-diffusing inhibitor b whose decay is controlled by a global hormone c
 //! that follows the mean activator. Travelling waves branch and end.
 
+use super::engine::{Engine, resize_arrays, stream};
 use super::rng::Rng;
-use super::sim::{Engine, resize_arrays, stream};
 use super::spec::{Boundary, OlivaPorphyria, PatternSpec};
 
 pub(crate) struct Oliva {
@@ -112,7 +112,7 @@ impl Engine for Oliva {
     }
     fn set_diffusion_factor(&mut self, factor: f64) {
         let (dt0, da0, db0) = self.base;
-        let (k, dt, [da, db]) = super::sim::substeps(dt0, [da0, db0], factor);
+        let (k, dt, [da, db]) = super::engine::substeps(dt0, [da0, db0], factor);
         (self.substeps, self.dt, self.da, self.db) = (k, dt, da, db);
     }
     fn emit(&self, species: usize, out: &mut Vec<f64>) {

@@ -42,24 +42,8 @@ pub fn render_rgb(field: &Field, map: &ColourMap, pixel_size: usize) -> (usize, 
     (w, h, out)
 }
 
-/// Encodes 8-bit RGB as PNG into `w` (fixed settings: same bytes everywhere).
-pub fn encode_png(
-    w: &mut dyn Write,
-    width: usize,
-    height: usize,
-    rgb: &[u8],
-) -> std::io::Result<()> {
-    let mut enc = png::Encoder::new(w, width as u32, height as u32);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Balanced);
-    enc.set_filter(png::Filter::Adaptive);
-    let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-    writer
-        .write_image_data(rgb)
-        .map_err(std::io::Error::other)?;
-    writer.finish().map_err(std::io::Error::other)
-}
+/// Encodes 8-bit RGB as PNG into `w` (the crate's one encoder).
+pub use crate::render::png::encode_rgb as encode_png;
 
 /// Writes the field as a PNG file (atomically).
 pub fn write_png(path: &Path, field: &Field, map: &ColourMap, pixel_size: usize) -> Result<()> {

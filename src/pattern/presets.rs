@@ -1,7 +1,6 @@
 //! Pattern presets: TOML files under `profiles/patterns/`, embedded so the
 //! binary works from any folder.
 
-use super::spec::PatternSpec;
 use crate::error::{Error, Result};
 
 macro_rules! presets {
@@ -77,11 +76,4 @@ pub(crate) fn preset_table(name: &str) -> Result<toml::Table> {
 pub fn preset_description(name: &str) -> Option<String> {
     let t = preset_table(name).ok()?;
     t.get("description")?.as_str().map(str::to_string)
-}
-
-/// The named preset, parsed (and validated).
-pub fn preset(name: &str) -> Result<PatternSpec> {
-    let spec = PatternSpec::from_table(preset_table(name)?)?;
-    spec.validate()?;
-    Ok(spec)
 }

@@ -5,8 +5,8 @@
 //! sub-slices (no bounds checks, no allocation per step) so it vectorises.
 
 use super::detmath;
+use super::engine::{Engine, resize_arrays, stream};
 use super::rng::Rng;
-use super::sim::{Engine, resize_arrays, stream};
 use super::spec::{ActivatorInhibitor, ActivatorSubstrate, Boundary, PatternSpec, Source};
 use crate::error::{Error, Result};
 
@@ -169,7 +169,7 @@ impl<K: Kinetics> Engine for TwoSpecies<K> {
     }
     fn set_diffusion_factor(&mut self, factor: f64) {
         let (dt0, du0, dv0) = self.base;
-        let (k, dt, [du, dv]) = super::sim::substeps(dt0, [du0, dv0], factor);
+        let (k, dt, [du, dv]) = super::engine::substeps(dt0, [du0, dv0], factor);
         (self.substeps, self.dt, self.du, self.dv) = (k, dt, du, dv);
     }
     fn emit(&self, species: usize, out: &mut Vec<f64>) {

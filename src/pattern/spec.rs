@@ -774,45 +774,45 @@ impl PatternSpec {
                 "give either palette or gradient, not both",
             ));
         }
-        if let Some(p) = &c.palette {
-            if super::colour::named_palette(p).is_none() {
-                return Err(err(
-                    "colour.palette",
-                    format!(
-                        "unknown palette `{p}`; known: {}",
-                        super::colour::palette_names().join(", ")
-                    ),
-                ));
-            }
+        if let Some(p) = &c.palette
+            && super::palette::named_palette(p).is_none()
+        {
+            return Err(err(
+                "colour.palette",
+                format!(
+                    "unknown palette `{p}`; known: {}",
+                    super::palette::palette_names().join(", ")
+                ),
+            ));
         }
         if let Some(g) = &c.gradient {
             if g.len() < 2 {
                 return Err(err("colour.gradient", "needs at least two colours"));
             }
             for s in g {
-                super::colour::parse_hex(s).map_err(|m| err("colour.gradient", m))?;
+                super::palette::parse_hex(s).map_err(|m| err("colour.gradient", m))?;
             }
         }
-        if let Some([lo, hi]) = c.range {
-            if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-                return Err(err(
-                    "colour.range",
-                    format!("must be two finite numbers, low < high, got [{lo}, {hi}]"),
-                ));
-            }
+        if let Some([lo, hi]) = c.range
+            && !(lo.is_finite() && hi.is_finite() && hi > lo)
+        {
+            return Err(err(
+                "colour.range",
+                format!("must be two finite numbers, low < high, got [{lo}, {hi}]"),
+            ));
         }
         let species = self.model.species();
-        if let Some(sp) = &c.species {
-            if !species.contains(&sp.as_str()) {
-                return Err(err(
-                    "colour.species",
-                    format!(
-                        "`{sp}` is not a species of {}: {}",
-                        self.model.kind(),
-                        species.join(", ")
-                    ),
-                ));
-            }
+        if let Some(sp) = &c.species
+            && !species.contains(&sp.as_str())
+        {
+            return Err(err(
+                "colour.species",
+                format!(
+                    "`{sp}` is not a species of {}: {}",
+                    self.model.kind(),
+                    species.join(", ")
+                ),
+            ));
         }
         if let Some(s) = &c.second {
             if !species.contains(&s.species.as_str()) {
@@ -826,15 +826,15 @@ impl PatternSpec {
                     ),
                 ));
             }
-            super::colour::parse_hex(&s.colour).map_err(|m| err("colour.second.colour", m))?;
+            super::palette::parse_hex(&s.colour).map_err(|m| err("colour.second.colour", m))?;
             in_range("colour.second.opacity", s.opacity, 0.0, 1.0)?;
-            if let Some([lo, hi]) = s.range {
-                if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-                    return Err(err(
-                        "colour.second.range",
-                        "must be two finite numbers, low < high",
-                    ));
-                }
+            if let Some([lo, hi]) = s.range
+                && !(lo.is_finite() && hi.is_finite() && hi > lo)
+            {
+                return Err(err(
+                    "colour.second.range",
+                    "must be two finite numbers, low < high",
+                ));
             }
         }
         Ok(())
@@ -952,5 +952,14 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
                 base.insert(k, v);
             }
         }
+    }
+}
+
+impl PatternSpec {
+    /// The named preset, parsed (and validated).
+    pub fn preset(name: &str) -> Result<PatternSpec> {
+        let spec = PatternSpec::from_table(super::presets::preset_table(name)?)?;
+        spec.validate()?;
+        Ok(spec)
     }
 }

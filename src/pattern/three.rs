@@ -1,9 +1,9 @@
 //! Meinhardt's three-component program (patterns.md §3): activator a,
 //! inhibitor b and a slow second inhibitor c.
 
+use super::engine::{Engine, resize_arrays, stream};
 use super::rd::upper_root;
 use super::rng::Rng;
-use super::sim::{Engine, resize_arrays, stream};
 use super::spec::{Boundary, PatternSpec, ThreeComponent};
 use crate::error::{Error, Result};
 
@@ -125,7 +125,7 @@ impl Engine for Three {
     }
     fn set_diffusion_factor(&mut self, factor: f64) {
         let (dt0, d0) = self.base;
-        let (k, dt, d) = super::sim::substeps(dt0, d0, factor);
+        let (k, dt, d) = super::engine::substeps(dt0, d0, factor);
         (self.substeps, self.dt, self.d) = (k, dt, d);
     }
     fn emit(&self, species: usize, out: &mut Vec<f64>) {

@@ -167,10 +167,10 @@ pub fn run_session(
                 break;
             }
         }
-        if !batch.is_empty() {
-            if let Err(e) = write_patiently(&mut *port, &batch, control) {
-                break Err(io_err(e));
-            }
+        if !batch.is_empty()
+            && let Err(e) = write_patiently(&mut *port, &batch, control)
+        {
+            break Err(io_err(e));
         }
         if now - last_observe >= OBSERVE_EVERY_S {
             observe(protocol, now);

@@ -142,17 +142,17 @@ fn presets_lists_every_shell() {
     let out = shellprint(&["presets"], dir.path());
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    for name in shellprint::presets::shell_preset_names() {
+    for name in shellprint::shell::presets::shell_preset_names() {
         assert!(text.contains(name), "{name} missing from\n{text}");
     }
 }
 
 #[test]
 fn shell_presets_name_patterns_that_grow_on_them() {
-    let named: Vec<_> = shellprint::presets::shell_preset_names()
+    let named: Vec<_> = shellprint::shell::presets::shell_preset_names()
         .into_iter()
         .filter(|n| {
-            shellprint::presets::shell_preset(n)
+            shellprint::shell::presets::shell_preset(n)
                 .unwrap()
                 .pattern
                 .is_some()
@@ -208,4 +208,55 @@ fn outputs_have_ordinary_file_permissions() {
             & 0o777
     };
     assert_eq!(mode("p.stl"), mode("plain"));
+}
+
+/// Runs the command with stdout into a pipe whose reader has already gone
+/// away (as `| head -c 0` leaves it): every write meets a broken pipe.
+fn into_closed_pipe(args: &[&str]) -> Output {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    Command::new(env!("CARGO_BIN_EXE_shellprint"))
+        .args(args)
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn a_reader_that_goes_away_ends_the_command_quietly() {
+    for args in [
+        &["presets"][..],
+        &["check", "--preset", "raup", "--json"][..],
+        &["check", "--preset", "raup"][..],
+    ] {
+        let out = into_closed_pipe(args);
+        let err = stderr(&out);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_write_past_the_file_size_limit_fails_with_code_3_and_leaves_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    // 64 blocks of 512 bytes: far less than the STL needs.
+    let script = format!(
+        "ulimit -f 64; exec '{}' generate --preset raup --tolerance 0.01 -o raup.stl",
+        env!("CARGO_BIN_EXE_shellprint")
+    );
+    let out = Command::new("sh")
+        .args(["-c", &script])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("raup.stl"), "{err}");
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
 }

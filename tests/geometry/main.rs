@@ -4,10 +4,10 @@ mod cli;
 mod models;
 mod volume;
 
-use shellprint::presets::{shell_preset, shell_preset_names};
-use shellprint::solid::{Solid, build_solid};
-use shellprint::spec::{ModelSpec, ShellSpec};
-use shellprint::tessellate::TessellationOptions;
+use shellprint::mesh::build::{Solid, build_solid};
+use shellprint::mesh::tessellate::TessellationOptions;
+use shellprint::shell::presets::{shell_preset, shell_preset_names};
+use shellprint::shell::spec::{ModelSpec, ShellSpec};
 
 /// Tests tessellate at this tolerance (or the preset's, if coarser) to stay
 /// fast; the volume bound still holds with a wide margin.

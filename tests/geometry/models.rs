@@ -2,11 +2,12 @@
 
 use glam::DVec3;
 use proptest::prelude::*;
-use shellprint::geometry::curve::Nodules;
-use shellprint::geometry::raup::Raup;
-use shellprint::geometry::{Surface, curve::Circle};
-use shellprint::presets::shell_preset;
-use shellprint::spec::ShellSpec;
+use shellprint::shell::models::curve::Circle;
+use shellprint::shell::models::curve::Nodules;
+use shellprint::shell::models::raup::Raup;
+use shellprint::shell::presets::shell_preset;
+use shellprint::shell::spec::ShellSpec;
+use shellprint::shell::surface::Surface;
 use std::f64::consts::TAU;
 
 /// Analytic ∂p/∂s and ∂p/∂θ agree with central differences.
@@ -38,7 +39,7 @@ fn assert_derivatives(name: &str, surface: &dyn Surface) {
 
 #[test]
 fn exact_derivatives_agree_with_finite_differences_for_every_preset() {
-    for name in shellprint::presets::shell_preset_names() {
+    for name in shellprint::shell::presets::shell_preset_names() {
         let spec = shell_preset(name).unwrap();
         let surfaces = spec.surfaces().unwrap();
         assert_derivatives(name, surfaces.outer.as_ref());
@@ -111,7 +112,7 @@ fn raup_tangent_whorls_touch_without_overlapping() {
 fn sinistral_is_the_mirror_image_of_dextral() {
     let dex = shell_preset("natalina").unwrap();
     let mut sin = dex.clone();
-    sin.handedness = shellprint::spec::Handedness::Sinistral;
+    sin.handedness = shellprint::shell::spec::Handedness::Sinistral;
     let (d, s) = (dex.surfaces().unwrap(), sin.surfaces().unwrap());
     for i in 0..50 {
         let (u, t) = (-4.0 + 0.13 * i as f64, 0.6 * i as f64);
@@ -195,8 +196,8 @@ proptest! {
         let text = cortie_text(&[thickness, alpha, beta, phi, mu, omega, s0, s0 + width, turns, distance, a]);
         match ShellSpec::from_toml_str(&text, "random") {
             Ok(spec) => {
-                let opts = shellprint::tessellate::TessellationOptions::from_spec(&spec);
-                match shellprint::solid::build_solid(&spec, &opts) {
+                let opts = shellprint::mesh::tessellate::TessellationOptions::from_spec(&spec);
+                match shellprint::mesh::build::build_solid(&spec, &opts) {
                     Ok(solid) => {
                         let topo = solid.mesh.topology();
                         prop_assert!(topo.is_closed_oriented(), "{text}\n{topo:?}");

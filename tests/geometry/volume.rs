@@ -5,7 +5,7 @@
 //! exact normal, open apertures closed by their chord, mitred corners).
 
 use glam::DVec3;
-use shellprint::geometry::Surface;
+use shellprint::shell::surface::Surface;
 
 const GL_X: [f64; 4] = [
     -0.861_136_311_594_052_6,

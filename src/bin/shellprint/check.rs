@@ -1,14 +1,12 @@
 //! `shellprint check`: printability of an STL/3MF file or a generated shell
-//! against a printer profile; and the enforcement `generate` runs with
-//! `--profile` (refuse, `--fix`, `--force`).
+//! against a printer profile.
 
-use anyhow::{Context, Result, bail};
+use crate::{out, outln};
+use anyhow::{Result, bail};
 use clap::Args;
 use glam::DVec3;
-use shellprint::check::{self, CheckOptions, Orient, Profile, Report};
-use shellprint::solid::{Solid, build_solid};
-use shellprint::spec::ShellSpec;
-use shellprint::tessellate::TessellationOptions;
+use shellprint::check::{self, CheckOptions, Orient, Report};
+use shellprint::shell::spec::{ShellSpec, SpecOverrides};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -103,16 +101,12 @@ fn bad_input(message: String) -> shellprint::Error {
     shellprint::Error::spec("check", message)
 }
 
-fn build(spec: &ShellSpec) -> Result<Solid> {
-    Ok(build_solid(spec, &TessellationOptions::from_spec(spec))?)
-}
-
 pub fn run(args: &CheckArgs) -> Result<ExitCode> {
-    let profile = check::profile::load(&args.profile)?;
+    let profile = shellprint::printer::load(&args.profile)?;
     let orient = parse_orient(&args.orient)?;
     let clock = std::time::Instant::now();
     if let Some(file) = &args.file {
-        let mesh = check::input::load_mesh(file)?;
+        let mesh = shellprint::mesh::io::read::load_mesh(file)?;
         let load_s = clock.elapsed().as_secs_f64();
         let opts = CheckOptions {
             input: file.display().to_string(),
@@ -124,19 +118,17 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
         }
         return emit(&report, &mesh, args.json, args.report.as_deref());
     }
-    let mut spec = crate::generate::load_spec(args.spec.as_deref(), args.preset.as_deref())?;
-    if let Some(v) = args.size_mm {
-        spec.size_mm = v;
-    }
-    if let Some(v) = args.thickness_mm {
-        spec.wall.thickness_mm = v;
-    }
-    match args.tolerance {
-        Some(v) => spec.mesh.chord_tol_mm = v,
-        None => spec.mesh.chord_tol_mm = spec.mesh.chord_tol_mm.max(CHECK_CHORD_TOL_MM),
-    }
-    spec.validate()?;
-    let solid = build(&spec)?;
+    let spec = shellprint::shell::presets::load_spec(args.spec.as_deref(), args.preset.as_deref())?;
+    let chord_tol_mm = args
+        .tolerance
+        .unwrap_or(spec.mesh.chord_tol_mm.max(CHECK_CHORD_TOL_MM));
+    let spec = spec.with_overrides(&SpecOverrides {
+        size_mm: args.size_mm,
+        thickness_mm: args.thickness_mm,
+        chord_tol_mm: Some(chord_tol_mm),
+        ..SpecOverrides::default()
+    })?;
+    let solid = shellprint::prepare::build(&spec)?;
     let load_s = clock.elapsed().as_secs_f64();
     let opts = CheckOptions {
         input: label(&spec, args.preset.as_deref(), args.spec.as_deref()),
@@ -155,10 +147,7 @@ fn label(spec: &ShellSpec, preset: Option<&str>, path: Option<&Path>) -> String 
         (None, Some(p)) => p.display().to_string(),
         _ => spec.name.clone().unwrap_or_else(|| "shell".into()),
     };
-    format!(
-        "{what} ({} mm, wall {:.3} mm)",
-        spec.size_mm, spec.wall.thickness_mm
-    )
+    shellprint::prepare::label(spec, &what)
 }
 
 /// Prints the summary (or JSON), writes the HTML report if asked, and maps
@@ -170,132 +159,19 @@ pub fn emit(
     html: Option<&Path>,
 ) -> Result<ExitCode> {
     if json {
-        println!("{}", report.to_json());
+        outln!("{}", report.to_json());
     } else {
-        print!("{}", report.summary());
+        out!("{}", report.summary());
     }
     if let Some(path) = html {
-        check::html::write_html(report, mesh, path)
-            .with_context(|| format!("writing the report {}", path.display()))?;
+        check::html::write_html(report, mesh, path)?;
         if !json {
-            println!("report: {}", path.display());
+            outln!("report: {}", path.display());
         }
     }
     Ok(if report.pass {
         ExitCode::SUCCESS
     } else {
-        ExitCode::from(crate::exit::PRINTABILITY)
+        ExitCode::from(crate::exit::FAILURE)
     })
-}
-
-/// `generate --profile`: check before writing.
-#[derive(Args, Debug, Clone)]
-pub struct EnforceArgs {
-    /// Check the solid against this printer profile before writing and
-    /// refuse (exit 1, with the report) when it fails.
-    #[arg(long)]
-    pub profile: Option<String>,
-    /// With --profile: where walls are too thin, thicken the wall to the
-    /// profile's minimum (rebuilding the solid) and say by how much.
-    #[arg(long, requires = "profile")]
-    pub fix: bool,
-    /// With --profile: write the file even when the check fails.
-    #[arg(long, requires = "profile", conflicts_with = "fix")]
-    pub force: bool,
-    /// With --profile: also write the check report (HTML) to this file.
-    #[arg(long, value_name = "FILE.html", requires = "profile")]
-    pub report: Option<PathBuf>,
-}
-
-/// Most rebuilds `--fix` tries before giving up.
-const FIX_ROUNDS: usize = 4;
-/// `--fix` thickens the wall to at most this many times the profile's
-/// minimum: thinner spots that remain are the shape's own (a sharp apex).
-const FIX_MAX_WALLS: f64 = 2.0;
-
-/// Runs the check for `generate`. Returns the spec and solid to write, or
-/// `None` when the file must not be written (exit 1; the report is printed).
-pub fn enforce(
-    args: &EnforceArgs,
-    spec: ShellSpec,
-    solid: Solid,
-) -> Result<Option<(ShellSpec, Solid)>> {
-    let Some(name) = &args.profile else {
-        return Ok(Some((spec, solid)));
-    };
-    let profile = check::profile::load(name)?;
-    let opts = |spec: &ShellSpec| CheckOptions {
-        input: label(spec, None, None),
-        orient: Orient::AsIs,
-    };
-    let mut spec = spec;
-    let mut solid = solid;
-    let mut report = check::check_solid(&solid, &profile, &opts(&spec))?;
-    if !report.pass && args.fix && !report.thickness.ok() {
-        let original = spec.wall.thickness_mm;
-        let cap = original.max(FIX_MAX_WALLS * profile.min_wall_mm);
-        for _ in 0..FIX_ROUNDS {
-            if report.thickness.ok() || spec.wall.thickness_mm >= cap {
-                break;
-            }
-            // Up to the next micrometre, so float noise does not add one.
-            let next = thicker_wall(&spec, &profile, &report).min(cap);
-            spec.wall.thickness_mm = ((next * 1000.0 - 1e-6).ceil()) / 1000.0;
-            spec.validate()?;
-            solid = build(&spec)?;
-            report = check::check_solid(&solid, &profile, &opts(&spec))?;
-        }
-        println!(
-            "--fix: wall thickened from {original} mm to {:.3} mm (+{:.3} mm) for {} (min wall {} mm)",
-            spec.wall.thickness_mm,
-            spec.wall.thickness_mm - original,
-            profile.name,
-            profile.min_wall_mm
-        );
-    }
-    print!("{}", report.summary());
-    if let Some(path) = &args.report {
-        check::html::write_html(&report, &solid.mesh, path)
-            .with_context(|| format!("writing the report {}", path.display()))?;
-        println!("report: {}", path.display());
-    }
-    if report.pass {
-        return Ok(Some((spec, solid)));
-    }
-    if args.force {
-        println!(
-            "--force: writing the file although it fails the {} check",
-            profile.name
-        );
-        return Ok(Some((spec, solid)));
-    }
-    let hint = match (report.thickness.ok(), args.fix) {
-        (true, _) => "",
-        (false, false) => " (--fix thickens thin walls)",
-        (false, true) => {
-            " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)"
-        }
-    };
-    println!(
-        "not written: the shell fails the {} check{hint}; --force writes it anyway",
-        profile.name
-    );
-    Ok(None)
-}
-
-/// The next wall thickness to try: at least the profile's minimum, and
-/// more by the deficit where the measured wall is thinner than the nominal
-/// one (tapered ends, lips).
-fn thicker_wall(spec: &ShellSpec, profile: &Profile, report: &Report) -> f64 {
-    let nominal = spec.wall.thickness_mm;
-    let target = profile.min_wall_mm;
-    let deficit = report
-        .thickness
-        .min_mm
-        .map_or(0.0, |m| (target - m).max(0.0));
-    if nominal < target {
-        target.max(nominal + deficit)
-    } else {
-        nominal + deficit.max(0.1 * profile.min_wall_mm)
-    }
 }

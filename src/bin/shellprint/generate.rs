@@ -1,25 +1,24 @@
 //! `shellprint generate`: a spec or preset → a watertight solid → STL.
 
-use anyhow::{Context, Result, bail};
+use crate::outln;
+use anyhow::{Result, bail};
 use clap::Args;
-use shellprint::solid::{Solid, build_solid};
-use shellprint::spec::ShellSpec;
-use shellprint::tessellate::TessellationOptions;
+use shellprint::mesh::build::Solid;
+use shellprint::prepare::{self, Policy, Verdict};
+use shellprint::shell::spec::{ShellSpec, SpecOverrides};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-#[derive(Args, Debug)]
-pub struct GenerateArgs {
+/// Where the shell comes from, and what the command line changes in it.
+#[derive(Args, Debug, Clone)]
+pub struct ShellArgs {
     /// A shell spec (TOML); or use --preset.
     #[arg(value_name = "SPEC.toml", conflicts_with = "preset")]
     pub spec: Option<PathBuf>,
     /// A preset name (see `shellprint presets`).
     #[arg(long)]
     pub preset: Option<String>,
-    /// Output file (.stl).
-    #[arg(short, long, value_name = "OUT.stl")]
-    pub output: PathBuf,
     /// Longest side of the shell, in mm (overrides the spec).
     #[arg(long, value_name = "MM")]
     pub size_mm: Option<f64>,
@@ -35,47 +34,51 @@ pub struct GenerateArgs {
     /// Refuse meshes with more triangles than this (overrides the spec).
     #[arg(long, value_name = "N")]
     pub max_triangles: Option<u64>,
+}
+
+impl ShellArgs {
+    pub fn overrides(&self) -> SpecOverrides {
+        SpecOverrides {
+            size_mm: self.size_mm,
+            thickness_mm: self.thickness_mm,
+            inner_turns: self.inner_turns,
+            chord_tol_mm: self.tolerance,
+            max_triangles: self.max_triangles,
+        }
+    }
+
+    /// The spec with the command-line overrides applied and re-validated.
+    pub fn spec(&self) -> Result<ShellSpec> {
+        let spec =
+            shellprint::shell::presets::load_spec(self.spec.as_deref(), self.preset.as_deref())?;
+        Ok(spec.with_overrides(&self.overrides())?)
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct GenerateArgs {
+    #[command(flatten)]
+    pub shell: ShellArgs,
+    /// Output file (.stl).
+    #[arg(short, long, value_name = "OUT.stl")]
+    pub output: PathBuf,
     /// Replace the output file if it exists.
     #[arg(long)]
     pub overwrite: bool,
-    #[command(flatten)]
-    pub enforce: crate::check::EnforceArgs,
-}
-
-/// Loads the spec named by `--preset` or a path, with no overrides.
-pub fn load_spec(spec: Option<&Path>, preset: Option<&str>) -> Result<ShellSpec> {
-    Ok(match (spec, preset) {
-        (Some(path), None) => ShellSpec::load(path)?,
-        (None, Some(name)) => shellprint::presets::shell_preset(name)?,
-        _ => bail!(shellprint::Error::spec(
-            "arguments",
-            "give a spec file or --preset NAME"
-        )),
-    })
-}
-
-impl GenerateArgs {
-    /// The spec with the command-line overrides applied and re-validated.
-    pub fn spec(&self) -> Result<ShellSpec> {
-        let mut spec = load_spec(self.spec.as_deref(), self.preset.as_deref())?;
-        if let Some(v) = self.size_mm {
-            spec.size_mm = v;
-        }
-        if let Some(v) = self.thickness_mm {
-            spec.wall.thickness_mm = v;
-        }
-        if let Some(v) = self.inner_turns {
-            spec.wall.inner_turns = Some(v);
-        }
-        if let Some(v) = self.tolerance {
-            spec.mesh.chord_tol_mm = v;
-        }
-        if let Some(v) = self.max_triangles {
-            spec.mesh.max_triangles = v;
-        }
-        spec.validate()?;
-        Ok(spec)
-    }
+    /// Check the solid against this printer profile before writing and
+    /// refuse (exit 1, with the report) when it fails.
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// With --profile: where walls are too thin, thicken the wall to the
+    /// profile's minimum (rebuilding the solid) and say by how much.
+    #[arg(long, requires = "profile")]
+    pub fix: bool,
+    /// With --profile: write the file even when the check fails.
+    #[arg(long, requires = "profile", conflicts_with = "fix")]
+    pub force: bool,
+    /// With --profile: also write the check report (HTML) to this file.
+    #[arg(long, value_name = "FILE.html", requires = "profile")]
+    pub report: Option<PathBuf>,
 }
 
 pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
@@ -87,7 +90,7 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
             format!("{}: only .stl is written by generate", out.display())
         )),
     }
-    if args.spec.as_deref() == Some(out.as_path()) {
+    if args.shell.spec.as_deref() == Some(out.as_path()) {
         bail!(shellprint::Error::spec(
             "--output",
             "would overwrite the spec itself"
@@ -99,23 +102,53 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
             format!("{} exists; pass --overwrite to replace it", out.display())
         ));
     }
-    let spec = args.spec()?;
+    let spec = args.shell.spec()?;
     let started = Instant::now();
-    let solid = build_solid(&spec, &TessellationOptions::from_spec(&spec))?;
-    let Some((spec, solid)) = crate::check::enforce(&args.enforce, spec, solid)? else {
-        return Ok(ExitCode::from(crate::exit::PRINTABILITY));
+    let solid = prepare::build(&spec)?;
+    let (spec, solid) = match &args.profile {
+        None => (spec, solid),
+        Some(name) => {
+            let profile = shellprint::printer::load(name)?;
+            let policy = Policy {
+                fix: args.fix,
+                force: args.force,
+            };
+            let checked = prepare::check_and_fix(spec, solid, &profile, policy)?;
+            for note in &checked.notes {
+                outln!("{note}");
+            }
+            crate::out!("{}", checked.report.summary());
+            if let Some(path) = &args.report {
+                shellprint::check::html::write_html(&checked.report, &checked.solid.mesh, path)?;
+                outln!("report: {}", path.display());
+            }
+            match &checked.verdict {
+                Verdict::Pass => {}
+                Verdict::Forced => outln!(
+                    "--force: writing the file although it fails the {} check",
+                    profile.name
+                ),
+                Verdict::Refused { hint } => {
+                    outln!(
+                        "not written: the shell fails the {} check{hint}; --force writes it anyway",
+                        profile.name
+                    );
+                    return Ok(ExitCode::from(crate::exit::FAILURE));
+                }
+            }
+            (checked.spec, checked.solid)
+        }
     };
-    shellprint::stl::write_stl(&solid.mesh, out)
-        .with_context(|| format!("writing {}", out.display()))?;
-    print_summary(&spec, &solid, out, started.elapsed().as_secs_f64());
+    shellprint::mesh::io::stl::write_stl(&solid.mesh, out)?;
+    print_summary(&spec, &solid, out, started.elapsed().as_secs_f64())?;
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) {
+pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) -> Result<()> {
     let name = spec.name.as_deref().unwrap_or("shell");
     let (lo, hi) = solid.mesh.bounds().unwrap_or_default();
     let size = hi - lo;
-    println!(
+    outln!(
         "{name}: {} triangles, {} vertices, {:.1} × {:.1} × {:.1} mm, volume {:.1} cm³ → {} ({seconds:.2} s)",
         solid.mesh.triangles.len(),
         solid.mesh.positions.len(),
@@ -125,22 +158,24 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
         solid.mesh.signed_volume() / 1000.0,
         out.display()
     );
-    println!(
+    outln!(
         "  {} rows along growth × {} points around the aperture",
-        solid.rows, solid.loop_len
+        solid.rows,
+        solid.loop_len
     );
     match &solid.cavity {
-        Some(c) => println!(
+        Some(c) => outln!(
             "  wall {:.2} mm; cavity over the last {:.2} turns (solid towards the apex)",
-            solid.thickness_mm, c.turns
+            solid.thickness_mm,
+            c.turns
         ),
-        None => println!(
+        None => outln!(
             "  wall {:.2} mm does not fit inside the aperture anywhere: the shell is solid",
             solid.thickness_mm
         ),
     }
     if solid.apex_point {
-        println!("  the apex has zero radius: closed in a point");
+        outln!("  the apex has zero radius: closed in a point");
     }
     if solid.overlap.any() {
         let from = solid
@@ -148,11 +183,12 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
             .first_theta
             .map(|t| format!(" from turn {:.1}", t / std::f64::consts::TAU))
             .unwrap_or_default();
-        println!(
+        outln!(
             "  whorls overlap in {} of {} sampled rows{from} (up to {:.0}% of a loop): one closed surface, self-intersecting there",
             solid.overlap.overlapping_rows,
             solid.overlap.sampled_rows,
             100.0 * solid.overlap.max_fraction
         );
     }
+    Ok(())
 }

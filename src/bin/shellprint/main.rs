@@ -1,12 +1,13 @@
 //! The `shellprint` command: a thin layer that turns arguments into the
 //! library's option structs, prints errors once, and maps them to exit codes
-//! (0 success, 1 printability failure, 2 bad input).
+//! (see [`exit`]).
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod check;
 mod generate;
+mod out;
 mod pattern;
 mod presets;
 mod send;
@@ -40,11 +41,17 @@ enum Command {
 
 /// Exit codes, as documented in the README.
 pub mod exit {
-    pub const PRINTABILITY: u8 = 1;
+    /// The shell fails the printability check, or the print job failed.
+    pub const FAILURE: u8 = 1;
+    /// Bad input: a field, a file, a line, an argument.
     pub const BAD_INPUT: u8 = 2;
+    /// The disk or the device failed (disk full, file-size limit, serial
+    /// port gone).
+    pub const RUNTIME: u8 = 3;
 }
 
 fn main() -> ExitCode {
+    out::ignore_file_size_signal();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -66,6 +73,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        // The reader went away (`shellprint presets | head -1`): a quiet end.
+        Err(e) if out::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(exit_code_for(&e))
@@ -73,10 +82,18 @@ fn main() -> ExitCode {
     }
 }
 
-/// Bad input (a library `Error` that is the user's, or an I/O error) → 2.
+/// The exit code of an error, from the first library error in its chain.
 fn exit_code_for(e: &anyhow::Error) -> u8 {
-    match e.downcast_ref::<shellprint::Error>() {
-        Some(err) if !err.is_user_input() => exit::PRINTABILITY,
-        _ => exit::BAD_INPUT,
+    use shellprint::ErrorClass;
+    let class = e
+        .chain()
+        .find_map(|c| c.downcast_ref::<shellprint::Error>())
+        .map(shellprint::Error::class);
+    match class {
+        Some(ErrorClass::Printability) => exit::FAILURE,
+        Some(ErrorClass::Runtime) => exit::RUNTIME,
+        Some(ErrorClass::BadInput) => exit::BAD_INPUT,
+        // Errors of the binary itself are about its arguments or inputs.
+        None => exit::BAD_INPUT,
     }
 }

@@ -1,10 +1,9 @@
 //! `shellprint pattern`: simulate a pigmentation pattern and write it as a
 //! PNG (aperture along x, growth along y), optionally the raw field as TSV.
 
-use anyhow::Context;
 use clap::Args;
 use shellprint::pattern::{self, ColourMap, PatternSpec, SurfacePattern, output};
-use shellprint::spec::ShellSpec;
+use shellprint::shell::spec::ShellSpec;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -36,7 +35,7 @@ pub struct PatternArgs {
 pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
     let shell_spec = match &args.shell {
         Some(shell) if Path::new(shell).is_file() => Some(ShellSpec::load(Path::new(shell))?),
-        Some(shell) => Some(shellprint::presets::shell_preset(shell)?),
+        Some(shell) => Some(shellprint::shell::presets::shell_preset(shell)?),
         None => None,
     };
     let mut spec = match (&args.preset, &args.spec) {
@@ -46,10 +45,10 @@ pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
                 .map_err(|e| shellprint::Error::io(path.clone(), e))?;
             let mut spec = PatternSpec::from_toml_str(&text, &path.display().to_string())?;
             // An image named in a spec file is found beside that file.
-            if let pattern::Model::Image(m) = &mut spec.model {
-                if let Some(dir) = path.parent().filter(|_| Path::new(&m.path).is_relative()) {
-                    m.path = dir.join(&m.path).display().to_string();
-                }
+            if let pattern::Model::Image(m) = &mut spec.model
+                && let Some(dir) = path.parent().filter(|_| Path::new(&m.path).is_relative())
+            {
+                m.path = dir.join(&m.path).display().to_string();
             }
             spec
         }
@@ -77,10 +76,9 @@ pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
             (sp.field().clone(), sp.colour_map().clone())
         }
     };
-    output::write_png(&args.output, &field, &map, spec.pixel_size)
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    output::write_png(&args.output, &field, &map, spec.pixel_size)?;
     if let Some(raw) = &args.raw {
-        output::write_tsv(raw, &field).with_context(|| format!("writing {}", raw.display()))?;
+        output::write_tsv(raw, &field)?;
     }
     eprintln!(
         "pattern: {} cells × {} rows ({} model) → {}",

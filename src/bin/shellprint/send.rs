@@ -80,7 +80,7 @@ fn limits(args: &SendArgs) -> anyhow::Result<MachineLimits> {
         Some(name) => {
             // A built-in profile, by name: the same `[machine]` table.
             let name = name.display().to_string();
-            let text = shellprint::check::profile::builtin_text(&name)?;
+            let text = shellprint::printer::builtin_text(&name)?;
             MachineLimits::from_profile_toml(text, &format!("profile {name}"))?
         }
         None => MachineLimits::default(),

@@ -2,7 +2,7 @@
 //! 000_010e8915e0ba794d.txt), with any generating curve.
 
 use super::curve::GeneratingCurve;
-use super::{Surface, SurfacePoint};
+use crate::shell::surface::{Surface, SurfacePoint};
 use glam::DVec3;
 
 /// Angles of the coiling, in radians.

@@ -3,7 +3,7 @@
 //! radial direction and the axis, growing by the same factor.
 
 use super::curve::GeneratingCurve;
-use super::{Surface, SurfacePoint};
+use crate::shell::surface::{Surface, SurfacePoint};
 use glam::DVec3;
 use std::f64::consts::TAU;
 

@@ -2,7 +2,8 @@
 //! time. A preset is an ordinary spec; `shellprint presets` lists them.
 
 use crate::error::{Error, Result};
-use crate::spec::ShellSpec;
+use crate::shell::spec::ShellSpec;
+use std::path::Path;
 
 include!(concat!(env!("OUT_DIR"), "/shell_presets.rs"));
 
@@ -26,4 +27,16 @@ pub fn shell_preset_text(name: &str) -> Result<&'static str> {
 pub fn shell_preset(name: &str) -> Result<ShellSpec> {
     let text = shell_preset_text(name)?;
     ShellSpec::from_toml_str(text, &format!("preset {name}"))
+}
+
+/// The spec named by a file or a preset (exactly one of them).
+pub fn load_spec(file: Option<&Path>, preset: Option<&str>) -> Result<ShellSpec> {
+    match (file, preset) {
+        (Some(path), None) => ShellSpec::load(path),
+        (None, Some(name)) => shell_preset(name),
+        _ => Err(Error::spec(
+            "arguments",
+            "give a spec file or --preset NAME",
+        )),
+    }
 }

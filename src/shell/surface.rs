@@ -4,12 +4,6 @@
 //! Parameters: `s` runs around the aperture (the generating curve), `theta`
 //! is the coiling angle (growth). Both in radians.
 
-pub mod aperture;
-pub mod cortie;
-pub mod curve;
-pub mod raup;
-pub mod torus;
-
 use glam::DVec3;
 
 /// A point of a surface with its exact partial derivatives.

@@ -1,4 +1,6 @@
-//! Printer process profiles: TOML files under `profiles/printers/`, embedded
+//! Printer profiles — process, build volume, machine limits, FDM settings:
+//! one type the check, the G-code lint, the sender and the slicer share.
+//! TOML files under `profiles/printers/`, embedded
 //! in the binary so it works from any folder. `--profile` takes a built-in
 //! name or a path to the user's own file.
 
@@ -10,19 +12,19 @@ use std::path::Path;
 const BUILTIN: &[(&str, &str)] = &[
     (
         "sandstone-cjp",
-        include_str!("../../profiles/printers/sandstone-cjp.toml"),
+        include_str!("../profiles/printers/sandstone-cjp.toml"),
     ),
     (
         "hp-mjf-color",
-        include_str!("../../profiles/printers/hp-mjf-color.toml"),
+        include_str!("../profiles/printers/hp-mjf-color.toml"),
     ),
     (
         "fdm-pla-0.4",
-        include_str!("../../profiles/printers/fdm-pla-0.4.toml"),
+        include_str!("../profiles/printers/fdm-pla-0.4.toml"),
     ),
     (
         "resin-msla",
-        include_str!("../../profiles/printers/resin-msla.toml"),
+        include_str!("../profiles/printers/resin-msla.toml"),
     ),
 ];
 
@@ -63,9 +65,83 @@ impl BuildVolume {
     }
 }
 
-/// What the serial sender needs to refuse commands the machine cannot take:
-/// the sender's own `[machine]` table, one definition for both.
-pub type Machine = crate::gcode::lint::MachineLimits;
+/// The printer limits the lint checks against: the `[machine]` table of a
+/// printer profile (fields it leaves out keep the defaults; unknown ones are
+/// refused), or built-in defaults.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MachineLimits {
+    pub max_hotend_c: f64,
+    pub max_bed_c: f64,
+    pub bed_x_mm: f64,
+    pub bed_y_mm: f64,
+    pub bed_z_mm: f64,
+    pub baud: u32,
+}
+
+impl Default for MachineLimits {
+    fn default() -> Self {
+        // A generic 220 mm bed-slinger (Ender-3 class).
+        MachineLimits {
+            max_hotend_c: 260.0,
+            max_bed_c: 110.0,
+            bed_x_mm: 220.0,
+            bed_y_mm: 220.0,
+            bed_z_mm: 250.0,
+            baud: 115_200,
+        }
+    }
+}
+
+#[derive(serde::Deserialize)]
+struct ProfileFile {
+    #[serde(default)]
+    machine: Option<toml::Value>,
+}
+
+impl MachineLimits {
+    /// Reads the `[machine]` table of a printer profile; other tables are ignored,
+    /// missing fields keep their defaults.
+    pub fn from_profile_toml(text: &str, file: &str) -> Result<MachineLimits> {
+        let parse_err = |m: String| Error::Parse {
+            file: file.to_string(),
+            message: m,
+        };
+        let p: ProfileFile = toml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
+        let limits = match p.machine {
+            Some(v) => v
+                .try_into::<MachineLimits>()
+                .map_err(|e| parse_err(format!("[machine]: {e}")))?,
+            None => return Err(parse_err("no [machine] table".into())),
+        };
+        limits.validate()?;
+        Ok(limits)
+    }
+
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("machine.max_hotend_c", self.max_hotend_c),
+            ("machine.max_bed_c", self.max_bed_c),
+            ("machine.bed_x_mm", self.bed_x_mm),
+            ("machine.bed_y_mm", self.bed_y_mm),
+            ("machine.bed_z_mm", self.bed_z_mm),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::spec(
+                    field,
+                    format!("must be a positive number, got {v}"),
+                ));
+            }
+        }
+        if self.baud == 0 {
+            return Err(Error::spec("machine.baud", "must be positive"));
+        }
+        Ok(())
+    }
+}
+
+/// The `[machine]` table, as profiles name it.
+pub type Machine = MachineLimits;
 
 /// What a slicer needs for an FDM machine.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -305,12 +381,12 @@ mod tests {
 
     #[test]
     fn unknown_field_is_named_with_the_file() {
-        let text = include_str!("../../profiles/printers/sandstone-cjp.toml")
+        let text = include_str!("../profiles/printers/sandstone-cjp.toml")
             .replace("min_wall_mm = 3.0", "min_wall_mm = 3.0\nwall_colour = 1");
         let e = parse(&text, "my.toml").unwrap_err().to_string();
         assert!(e.starts_with("my.toml:"), "{e}");
         assert!(e.contains("wall_colour"), "{e}");
-        let text = include_str!("../../profiles/printers/fdm-pla-0.4.toml")
+        let text = include_str!("../profiles/printers/fdm-pla-0.4.toml")
             .replace("baud = 115200", "baud = 115200\nport = \"/dev/ttyUSB0\"");
         let e = parse(&text, "fdm.toml").unwrap_err().to_string();
         assert!(e.contains("port"), "{e}");
@@ -318,7 +394,7 @@ mod tests {
 
     #[test]
     fn fdm_without_machine_table_is_rejected() {
-        let text = include_str!("../../profiles/printers/fdm-pla-0.4.toml");
+        let text = include_str!("../profiles/printers/fdm-pla-0.4.toml");
         let cut = text.find("[machine]").unwrap();
         let end = text.find("[fdm]").unwrap();
         let text = format!("{}{}", &text[..cut], &text[end..]);

@@ -2,12 +2,12 @@
 //! field by field, and turned into analytic surfaces in millimetres.
 
 use crate::error::{Error, Result};
-use crate::geometry::aperture::SplineAperture;
-use crate::geometry::cortie::{Cortie, CortieAngles};
-use crate::geometry::curve::{Circle, Ellipse, GeneratingCurve, Nodules, Transformed};
-use crate::geometry::raup::Raup;
-use crate::geometry::torus::ModifiedTorus;
-use crate::geometry::{Scaled, Surface};
+use crate::shell::models::aperture::SplineAperture;
+use crate::shell::models::cortie::{Cortie, CortieAngles};
+use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Nodules, Transformed};
+use crate::shell::models::raup::Raup;
+use crate::shell::models::torus::ModifiedTorus;
+use crate::shell::surface::{Scaled, Surface};
 use crate::tolerances::DEFAULT_CHORD_TOL_MM;
 use glam::DVec3;
 use serde::Deserialize;
@@ -208,6 +208,16 @@ impl Default for MeshSpec {
     }
 }
 
+/// Values given on the command line that replace the spec's own.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SpecOverrides {
+    pub size_mm: Option<f64>,
+    pub thickness_mm: Option<f64>,
+    pub inner_turns: Option<f64>,
+    pub chord_tol_mm: Option<f64>,
+    pub max_triangles: Option<u64>,
+}
+
 /// The analytic surfaces of a spec, in millimetres.
 pub struct ShellSurfaces {
     /// The outer wall, with relief (nodules).
@@ -225,6 +235,34 @@ impl ShellSpec {
         })?;
         spec.validate()?;
         Ok(spec)
+    }
+
+    /// The spec with `overrides` applied, validated again.
+    pub fn with_overrides(mut self, overrides: &SpecOverrides) -> Result<Self> {
+        let SpecOverrides {
+            size_mm,
+            thickness_mm,
+            inner_turns,
+            chord_tol_mm,
+            max_triangles,
+        } = *overrides;
+        if let Some(v) = size_mm {
+            self.size_mm = v;
+        }
+        if let Some(v) = thickness_mm {
+            self.wall.thickness_mm = v;
+        }
+        if let Some(v) = inner_turns {
+            self.wall.inner_turns = Some(v);
+        }
+        if let Some(v) = chord_tol_mm {
+            self.mesh.chord_tol_mm = v;
+        }
+        if let Some(v) = max_triangles {
+            self.mesh.max_triangles = v;
+        }
+        self.validate()?;
+        Ok(self)
     }
 
     pub fn load(path: &Path) -> Result<Self> {

@@ -1,4 +1,11 @@
-//! Indexed triangle mesh, the common currency of writers and checks.
+//! Indexed triangle meshes: the mesh type, tessellation of the shell, the
+//! mesher, spatial queries (BVH, exact intersection tests) and file I/O.
+
+pub mod build;
+pub mod bvh;
+pub mod intersect;
+pub mod io;
+pub mod tessellate;
 
 use glam::DVec3;
 use rayon::prelude::*;

@@ -3,7 +3,7 @@
 //! z = w a sin v + H w². Here s = v (around the tube) and θ = u (growth).
 //! Optional ridges modulate the tube radius: a(u) = a + A_r sin(f_r u).
 
-use super::{Surface, SurfacePoint};
+use crate::shell::surface::{Surface, SurfacePoint};
 use glam::DVec3;
 use std::f64::consts::TAU;
 

@@ -7,19 +7,17 @@
 //! between its ends, which lies against the previous whorl.
 
 use crate::error::{Error, Result};
-use crate::geometry::Surface;
 use crate::mesh::Mesh;
-use crate::spec::ShellSpec;
-use crate::tessellate::{TessellationOptions, plan_grid};
+use crate::mesh::tessellate::{TessellationOptions, plan_grid};
+use crate::shell::spec::ShellSpec;
+use crate::shell::surface::Surface;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
 
-mod loops;
-mod overlap;
-
-use loops::{LoopFrame, eval_loop};
-pub use overlap::WhorlOverlap;
+use crate::shell::body::loops::{self, LoopFrame, eval_loop};
+use crate::shell::overlap;
+pub use crate::shell::overlap::WhorlOverlap;
 
 /// Where the inner wall (the shell's cavity) runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,7 +113,7 @@ pub fn build_from_surfaces(
     }
     let cavity_rows = if start < nt { Some(start) } else { None };
     let inner_rows = cavity_rows.map_or(0, |i0| nt - i0);
-    crate::tessellate::check_triangle_budget(2 * (m * (nt + inner_rows)) as u64, opts)?;
+    crate::mesh::tessellate::check_triangle_budget(2 * (m * (nt + inner_rows)) as u64, opts)?;
 
     let mut inner_collapse: Vec<Vec<(u32, u32)>> = Vec::new();
     if let Some(i0) = cavity_rows {

@@ -1,8 +1,8 @@
 //! One cross-section loop of the solid: the aperture (closed by its chord
 //! when open) with exact outward normals, and its inward offset.
 
-use crate::geometry::Surface;
-use crate::tessellate::Grid;
+use crate::mesh::tessellate::Grid;
+use crate::shell::surface::Surface;
 use crate::tolerances::OFFSET_CURVATURE_MARGIN;
 use glam::DVec3;
 

@@ -3,8 +3,8 @@
 //! equilateral from apex to lip.
 
 use crate::error::{Error, Result};
-use crate::geometry::Surface;
-use crate::spec::{MeshSpec, ShellSpec};
+use crate::shell::spec::{MeshSpec, ShellSpec};
+use crate::shell::surface::Surface;
 use rayon::prelude::*;
 
 /// Shortest edge the θ-step planning assumes, in mm; keeps a zero-radius
@@ -27,7 +27,7 @@ pub struct TessellationOptions {
 impl TessellationOptions {
     pub const DEFAULT: TessellationOptions = TessellationOptions {
         chord_tol_mm: crate::tolerances::DEFAULT_CHORD_TOL_MM,
-        max_triangles: crate::spec::DEFAULT_MAX_TRIANGLES,
+        max_triangles: crate::shell::spec::DEFAULT_MAX_TRIANGLES,
     };
 
     pub fn from_spec(spec: &ShellSpec) -> Self {
@@ -152,7 +152,7 @@ fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool)
     // same perimeter would need.
     let perimeter: f64 = rows
         .iter()
-        .map(|&t| crate::geometry::aperture_perimeter(surface, t, 512))
+        .map(|&t| crate::shell::surface::aperture_perimeter(surface, t, 512))
         .fold(0.0, f64::max);
     let floor = if perimeter > 0.0 {
         let kappa = std::f64::consts::TAU / perimeter;

@@ -2,8 +2,8 @@
 //! whorl's. The solid stays one closed surface there but self-intersects;
 //! the report says where so a later union can resolve it.
 
-use crate::geometry::Surface;
-use crate::tessellate::Grid;
+use crate::mesh::tessellate::Grid;
+use crate::shell::surface::Surface;
 use rayon::prelude::*;
 
 /// Rows sampled for the overlap report.

@@ -1,0 +1,141 @@
+//! From a spec to a solid that may be written: build, check against a
+//! printer profile, and — when asked — thicken the wall and rebuild. The
+//! policy lives here, so every command that writes a shell applies the
+//! same rules; the binary only prints what this returns.
+
+use crate::check::{self, CheckOptions, Orient, Report};
+use crate::error::Result;
+use crate::mesh::build::{Solid, build_solid};
+use crate::mesh::tessellate::TessellationOptions;
+use crate::printer::Profile;
+use crate::shell::spec::ShellSpec;
+
+/// Most rebuilds `fix` tries before giving up.
+pub const FIX_ROUNDS: usize = 4;
+/// `fix` thickens the wall to at most this many times the profile's
+/// minimum: thinner spots that remain are the shape's own (a sharp apex).
+pub const FIX_MAX_WALLS: f64 = 2.0;
+
+/// What to do when the check fails.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Policy {
+    /// Thicken thin walls and rebuild.
+    pub fix: bool,
+    /// Write even when the check fails.
+    pub force: bool,
+}
+
+/// Whether the solid may be written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Verdict {
+    Pass,
+    /// Fails, written anyway (`force`).
+    Forced,
+    /// Fails; `hint` says what might help.
+    Refused {
+        hint: String,
+    },
+}
+
+/// The outcome of [`check_and_fix`].
+#[derive(Debug, Clone)]
+pub struct Checked {
+    pub spec: ShellSpec,
+    pub solid: Solid,
+    pub report: Report,
+    /// What was done to get here, one line each (e.g. the wall thickened).
+    pub notes: Vec<String>,
+    pub verdict: Verdict,
+}
+
+/// Builds the solid of a spec at its own settings.
+pub fn build(spec: &ShellSpec) -> Result<Solid> {
+    build_solid(spec, &TessellationOptions::from_spec(spec))
+}
+
+/// A label for the report: what was checked, its size and wall.
+pub fn label(spec: &ShellSpec, what: &str) -> String {
+    format!(
+        "{what} ({} mm, wall {:.3} mm)",
+        spec.size_mm, spec.wall.thickness_mm
+    )
+}
+
+/// Checks `solid` (built from `spec`) against `profile` and applies the
+/// policy.
+pub fn check_and_fix(
+    spec: ShellSpec,
+    solid: Solid,
+    profile: &Profile,
+    policy: Policy,
+) -> Result<Checked> {
+    let name = spec.name.clone().unwrap_or_else(|| "shell".into());
+    let opts = |spec: &ShellSpec| CheckOptions {
+        input: label(spec, &name),
+        orient: Orient::AsIs,
+    };
+    let mut spec = spec;
+    let mut solid = solid;
+    let mut notes = Vec::new();
+    let mut report = check::check_solid(&solid, profile, &opts(&spec))?;
+    if !report.pass && policy.fix && !report.thickness.ok() {
+        let original = spec.wall.thickness_mm;
+        let cap = original.max(FIX_MAX_WALLS * profile.min_wall_mm);
+        for _ in 0..FIX_ROUNDS {
+            if report.thickness.ok() || spec.wall.thickness_mm >= cap {
+                break;
+            }
+            // Up to the next micrometre, so float noise does not add one.
+            let next = thicker_wall(&spec, profile, &report).min(cap);
+            spec.wall.thickness_mm = ((next * 1000.0 - 1e-6).ceil()) / 1000.0;
+            spec.validate()?;
+            solid = build(&spec)?;
+            report = check::check_solid(&solid, profile, &opts(&spec))?;
+        }
+        notes.push(format!(
+            "--fix: wall thickened from {original} mm to {:.3} mm (+{:.3} mm) for {} (min wall {} mm)",
+            spec.wall.thickness_mm,
+            spec.wall.thickness_mm - original,
+            profile.name,
+            profile.min_wall_mm
+        ));
+    }
+    let verdict = if report.pass {
+        Verdict::Pass
+    } else if policy.force {
+        Verdict::Forced
+    } else {
+        let hint = match (report.thickness.ok(), policy.fix) {
+            (true, _) => "",
+            (false, false) => " (--fix thickens thin walls)",
+            (false, true) => {
+                " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)"
+            }
+        };
+        Verdict::Refused { hint: hint.into() }
+    };
+    Ok(Checked {
+        spec,
+        solid,
+        report,
+        notes,
+        verdict,
+    })
+}
+
+/// The next wall thickness to try: at least the profile's minimum, and
+/// more by the deficit where the measured wall is thinner than the nominal
+/// one (tapered ends, lips).
+fn thicker_wall(spec: &ShellSpec, profile: &Profile, report: &Report) -> f64 {
+    let nominal = spec.wall.thickness_mm;
+    let target = profile.min_wall_mm;
+    let deficit = report
+        .thickness
+        .min_mm
+        .map_or(0.0, |m| (target - m).max(0.0));
+    if nominal < target {
+        target.max(nominal + deficit)
+    } else {
+        nominal + deficit.max(0.1 * profile.min_wall_mm)
+    }
+}

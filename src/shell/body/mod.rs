@@ -1,0 +1,3 @@
+//! The printed solid, analytically.
+
+pub(crate) mod loops;
