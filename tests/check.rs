@@ -68,10 +68,7 @@ fn icosphere(levels: u32) -> Mesh {
         }
         triangles = next;
     }
-    Mesh {
-        positions,
-        triangles,
-    }
+    Mesh::new(positions, triangles)
 }
 
 fn scaled(mut m: Mesh, r: f64, centre: DVec3) -> Mesh {
@@ -349,6 +346,7 @@ fn build_volume_says_by_how_much_it_does_not_fit() {
             .map(|p| DVec3::new(p.x * 180.0, p.y * 100.0, p.z * 50.0))
             .collect(),
         triangles: long.triangles,
+        ..Default::default()
     };
     let b = run_check(&long, &load("sandstone-cjp"), Orient::AsIs).build_volume;
     assert!(b.fits && b.rotated_90, "{b:?}");
@@ -371,6 +369,7 @@ fn tetra_through_surface(m: &mut Mesh) {
             c + DVec3::new(-1.0, -1.7, -2.0),
         ],
         triangles: vec![[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]],
+        ..Default::default()
     };
     assert!(t.signed_volume() > 0.0);
     m.append(&t);

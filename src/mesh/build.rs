@@ -146,10 +146,7 @@ pub fn build_from_surfaces(
         inner_base: ((nt + 1) * m) as u32,
         inner_collapse: &inner_collapse,
     };
-    let mut mesh = Mesh {
-        positions,
-        triangles: Vec::new(),
-    };
+    let mut mesh = Mesh::new(positions, Vec::new());
     assembly.emit(&mut mesh, &mut normals);
     if sigma < 0.0 {
         mesh.flip();

@@ -16,6 +16,55 @@ use rayon::prelude::*;
 pub struct Mesh {
     pub positions: Vec<DVec3>,
     pub triangles: Vec<[u32; 3]>,
+    /// Optional channels the writers read; each, when present, has one entry
+    /// per vertex (or per corner, or per triangle, as its docs say).
+    pub attributes: Attributes,
+}
+
+/// Which sheet of the printed solid a vertex lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Sheet {
+    /// The outer surface (with relief): parameters (s, θ).
+    Outer,
+    /// The inner wall, offset from the base surface: parameters (s, θ).
+    Inner,
+    /// The straight chord closing an open aperture on the outer loop:
+    /// parameters (λ, θ), λ ∈ [0, 1] from the aperture's s-end to its s-start.
+    OuterChord,
+    /// The chord's offset on the inner loop: (λ, θ) along the same chord.
+    InnerChord,
+    /// The centre of the cap closing the outer wall at the apex: (s, θ) of
+    /// the cap's row (s the middle of the aperture's range).
+    ApexCap,
+    /// The centre of the cap closing the cavity where it starts.
+    InnerCap,
+    /// A vertex made by an operation after meshing (fusion); its
+    /// parameters are interpolated from the vertices it was made between.
+    Derived,
+}
+
+/// A vertex's place on the solid: its sheet and its parameters there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VertexParam {
+    pub sheet: Sheet,
+    /// s (or λ on a chord).
+    pub s: f64,
+    pub theta: f64,
+}
+
+/// Per-vertex, per-corner and per-triangle channels of a mesh.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Attributes {
+    /// Per vertex: where on the analytic solid the vertex lies.
+    pub params: Option<Vec<VertexParam>>,
+    /// Per vertex: the exact outward unit normal (zero where undefined).
+    pub normals: Option<Vec<DVec3>>,
+    /// Per vertex: sRGB colour.
+    pub colours: Option<Vec<[u8; 3]>>,
+    /// Per corner: texture coordinates, three per triangle in triangle order.
+    pub uvs: Option<Vec<[f32; 2]>>,
+    /// Per triangle: a material or filament index.
+    pub materials: Option<Vec<u32>>,
 }
 
 /// Edge-based topology of a mesh.
@@ -47,6 +96,15 @@ impl Topology {
 }
 
 impl Mesh {
+    /// A mesh with no attribute channels.
+    pub fn new(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Mesh {
+        Mesh {
+            positions,
+            triangles,
+            attributes: Attributes::default(),
+        }
+    }
+
     pub fn triangle(&self, t: usize) -> [DVec3; 3] {
         let [a, b, c] = self.triangles[t];
         [
@@ -100,9 +158,15 @@ impl Mesh {
         for t in &mut self.triangles {
             t.swap(1, 2);
         }
+        if let Some(uv) = &mut self.attributes.uvs {
+            for corners in uv.chunks_exact_mut(3) {
+                corners.swap(1, 2);
+            }
+        }
     }
 
-    /// Appends another mesh's vertices and triangles.
+    /// Appends another mesh's vertices and triangles. A channel survives
+    /// only when both meshes have it.
     pub fn append(&mut self, other: &Mesh) {
         let base = self.positions.len() as u32;
         self.positions.extend_from_slice(&other.positions);
@@ -112,6 +176,18 @@ impl Mesh {
                 .iter()
                 .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
         );
+        fn join<T: Clone>(a: &mut Option<Vec<T>>, b: &Option<Vec<T>>) {
+            match (a.as_mut(), b) {
+                (Some(a), Some(b)) => a.extend_from_slice(b),
+                _ => *a = None,
+            }
+        }
+        let (a, b) = (&mut self.attributes, &other.attributes);
+        join(&mut a.params, &b.params);
+        join(&mut a.normals, &b.normals);
+        join(&mut a.colours, &b.colours);
+        join(&mut a.uvs, &b.uvs);
+        join(&mut a.materials, &b.materials);
     }
 
     /// Every half-edge as (lower vertex, higher vertex, whether it runs
@@ -221,10 +297,10 @@ mod tests {
     use super::*;
 
     fn tetra() -> Mesh {
-        Mesh {
-            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
-            triangles: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
-        }
+        Mesh::new(
+            vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
+            vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+        )
     }
 
     #[test]

@@ -50,6 +50,7 @@ fn generate_writes_an_stl_that_reads_back_closed() {
             .iter()
             .map(|f| f.vertices.map(|i| i as u32))
             .collect(),
+        ..Default::default()
     };
     let topo = m.topology();
     assert!(topo.is_closed_oriented(), "{topo:?}");

@@ -67,10 +67,7 @@ pub fn weld(corners: &[[f32; 3]]) -> Mesh {
         i = j;
     }
     let triangles = index.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    Mesh {
-        positions,
-        triangles,
-    }
+    Mesh::new(positions, triangles)
 }
 
 fn read_stl(path: &Path) -> Result<Mesh> {
