@@ -31,7 +31,7 @@ pub fn check_solid(
     profile: &Profile,
     opts: &CheckOptions,
 ) -> Result<Report> {
-    check_mesh(&solid.mesh, Some(&solid.normals), profile, opts)
+    check_mesh(&solid.mesh, Some(solid.normals()), profile, opts)
 }
 
 /// Runs every check. `exact_normals` (outward unit normals per vertex, zero

@@ -168,25 +168,23 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
         }
         let c = cmd.code;
         let temp = cmd.get('S').or(cmd.get('R'));
-        if c.is('M', 104) || c.is('M', 109) {
-            if let Some(t) = temp {
-                if t > limits.max_hotend_c || t < 0.0 {
-                    report.problems.push(problem(format!(
-                        "hotend temperature {t} °C outside 0..={} °C",
-                        limits.max_hotend_c
-                    )));
-                }
-            }
+        if (c.is('M', 104) || c.is('M', 109))
+            && let Some(t) = temp
+            && (t > limits.max_hotend_c || t < 0.0)
+        {
+            report.problems.push(problem(format!(
+                "hotend temperature {t} °C outside 0..={} °C",
+                limits.max_hotend_c
+            )));
         }
-        if c.is('M', 140) || c.is('M', 190) {
-            if let Some(t) = temp {
-                if t > limits.max_bed_c || t < 0.0 {
-                    report.problems.push(problem(format!(
-                        "bed temperature {t} °C outside 0..={} °C",
-                        limits.max_bed_c
-                    )));
-                }
-            }
+        if (c.is('M', 140) || c.is('M', 190))
+            && let Some(t) = temp
+            && (t > limits.max_bed_c || t < 0.0)
+        {
+            report.problems.push(problem(format!(
+                "bed temperature {t} °C outside 0..={} °C",
+                limits.max_bed_c
+            )));
         }
         let eff = state.apply(&cmd);
         if let Some(p) = eff.moved_to_mm {

@@ -1,191 +1,390 @@
-//! The printable solid: the outer wall, an inner wall at thickness t along
-//! the exact inward normal, the small ends closed and both walls joined at
-//! the lip. Closed, consistently oriented and of genus 0 by construction.
-//!
-//! Every cross-section is a closed loop: a closed aperture as it is, an open
-//! one (Cortie's s-ranges short of a full turn) closed by the straight chord
-//! between its ends, which lies against the previous whorl.
+//! The mesher: a [`ShellBody`] drawn as triangles. Rows along growth come
+//! from the tessellation plan (plus a row exactly where the cavity starts);
+//! every row's points are the body's exact section at that θ, sampled at the
+//! plan's parameters. Each vertex keeps its sheet and parameters and its
+//! exact outward normal. Closed, consistently oriented and of genus 0 by
+//! construction.
 
 use crate::error::{Error, Result};
-use crate::mesh::Mesh;
-use crate::mesh::tessellate::{TessellationOptions, plan_grid};
+use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
+use crate::mesh::{Mesh, Sheet, VertexParam};
+use crate::shell::body::{Cavity, Section, ShellBody};
+use crate::shell::overlap::WhorlOverlap;
 use crate::shell::spec::ShellSpec;
-use crate::shell::surface::Surface;
 use glam::DVec3;
 use rayon::prelude::*;
-use std::f64::consts::TAU;
 
-use crate::shell::body::loops::{self, LoopFrame, eval_loop};
-use crate::shell::overlap;
-pub use crate::shell::overlap::WhorlOverlap;
-
-/// Where the inner wall (the shell's cavity) runs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cavity {
-    /// θ at which the inner wall starts (closed there by a cap).
-    pub theta_start: f64,
-    /// Turns of the shell the cavity spans.
-    pub turns: f64,
-}
-
-/// A watertight shell solid and what was learned building it.
+/// A mesh of a shell body, with the body it was drawn from.
 #[derive(Debug, Clone)]
 pub struct Solid {
-    /// Positions in mm, placed with the shell's lowest point at z = 0 and its
-    /// bounding box centred on the z axis.
+    /// Positions in mm, placed by the body (lowest point at z = 0, centred
+    /// in x and y); `attributes.params` and `attributes.normals` filled.
     pub mesh: Mesh,
-    /// Exact outward unit normal per vertex (from the analytic surfaces).
-    pub normals: Vec<DVec3>,
-    /// Added to surface points to get mesh positions.
-    pub placement: DVec3,
-    pub thickness_mm: f64,
-    /// `None` when the wall does not fit anywhere: the shell is solid.
-    pub cavity: Option<Cavity>,
+    pub body: ShellBody,
     /// Rows along growth and points around each loop of the outer wall.
     pub rows: usize,
     pub loop_len: usize,
-    /// True when the apex has zero radius and was closed in a point.
-    pub apex_point: bool,
-    pub overlap: WhorlOverlap,
 }
 
-/// Builds the solid of a spec at its own wall settings.
-pub fn build_solid(spec: &ShellSpec, opts: &TessellationOptions) -> Result<Solid> {
-    let surfaces = spec.surfaces()?;
-    build_from_surfaces(
-        surfaces.outer.as_ref(),
-        surfaces.base.as_ref(),
-        spec.wall.thickness_mm,
-        spec.wall.inner_turns,
-        opts,
-    )
-}
-
-/// Builds the solid of `outer` (with relief) whose inner wall is offset from
-/// `base` (the same shell without relief; pass `outer` again when there is
-/// none), both in mm over the same parameter domain.
-pub fn build_from_surfaces(
-    outer: &dyn Surface,
-    base: &dyn Surface,
-    thickness_mm: f64,
-    inner_turns: Option<f64>,
-    opts: &TessellationOptions,
-) -> Result<Solid> {
-    if !(thickness_mm.is_finite() && thickness_mm > 0.0) {
-        return Err(Error::spec(
-            "wall.thickness_mm",
-            "must be a positive number",
-        ));
+impl Solid {
+    /// Exact outward unit normal per vertex.
+    pub fn normals(&self) -> &[DVec3] {
+        self.mesh.attributes.normals.as_deref().unwrap_or(&[])
     }
-    let grid = plan_grid(outer, opts)?;
+    pub fn thickness_mm(&self) -> f64 {
+        self.body.thickness_mm()
+    }
+    pub fn cavity(&self) -> Option<Cavity> {
+        self.body.cavity()
+    }
+    pub fn apex_point(&self) -> bool {
+        self.body.apex_point()
+    }
+    pub fn overlap(&self) -> &WhorlOverlap {
+        self.body.overlap()
+    }
+    pub fn placement(&self) -> DVec3 {
+        self.body.placement()
+    }
+}
+
+/// Builds the body of a spec and meshes it.
+pub fn build_solid(spec: &ShellSpec, opts: &TessellationOptions) -> Result<Solid> {
+    mesh_body(&ShellBody::from_spec(spec)?, opts)
+}
+
+/// One vertex as the rows produce it.
+#[derive(Debug, Clone, Copy)]
+struct Vertex {
+    p: DVec3,
+    n: DVec3,
+    param: VertexParam,
+}
+
+/// One row: its outer loop, and its inner loop with the columns that fold
+/// onto a corner (sorted by column).
+struct Row {
+    outer: Vec<Vertex>,
+    inner: Option<InnerLoop>,
+}
+
+/// An inner loop, and the columns that fold onto a corner: (column, corner column).
+type InnerLoop = (Vec<Vertex>, Vec<(u32, u32)>);
+
+/// Meshes `body` at the given tolerance.
+pub fn mesh_body(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> {
+    let mut grid = plan_grid(body.outer(), opts)?;
+    if let Some(c) = body.cavity() {
+        insert_row(&mut grid.theta, c.theta_start);
+    }
+    let mut theta = std::mem::take(&mut grid.theta);
+    let outer_rows = refine_rows(body, &grid, &mut theta, opts)?;
+    grid.theta = theta;
+    let start_row = body
+        .cavity()
+        .map(|c| grid.theta.partition_point(|&t| t < c.theta_start));
     let m = grid.loop_len();
     let nt = grid.theta.len() - 1;
-    let sigma = loops::orientation(base, &grid);
+    let inner_rows = start_row.map_or(0, |i0| nt - i0);
+    check_triangle_budget(2 * (m * (nt + inner_rows)) as u64, opts)?;
 
-    let mut positions = vec![DVec3::ZERO; (nt + 1) * m];
-    let mut normals = vec![DVec3::ZERO; (nt + 1) * m];
-    positions
-        .par_chunks_mut(m)
-        .zip(normals.par_chunks_mut(m))
-        .zip(grid.theta.par_iter())
-        .for_each(|((p, n), &theta)| {
-            let f = eval_loop(outer, &grid, theta, sigma);
-            p.copy_from_slice(&f.points);
-            n.copy_from_slice(&f.outer_normals());
-        });
-    let apex_point = loops::is_point(&positions[..m]);
-
-    // The inner wall starts where the offset no longer folds, and at most
-    // `inner_turns` before the lip.
-    let fits: Vec<bool> = grid
+    let rows: Vec<Row> = grid
         .theta
         .par_iter()
-        .map(|&theta| loops::offset_fits(base, &grid, theta, sigma, thickness_mm))
-        .collect();
-    let mut start = (0..=nt)
-        .rev()
-        .take_while(|&i| fits[i])
-        .last()
-        .unwrap_or(nt + 1);
-    if let Some(turns) = inner_turns {
-        let t_min = grid.theta[nt] - TAU * turns;
-        start = start.max(grid.theta.partition_point(|&t| t < t_min));
-    }
-    let cavity_rows = if start < nt { Some(start) } else { None };
-    let inner_rows = cavity_rows.map_or(0, |i0| nt - i0);
-    crate::mesh::tessellate::check_triangle_budget(2 * (m * (nt + inner_rows)) as u64, opts)?;
+        .zip(outer_rows)
+        .enumerate()
+        .map(|(i, (&theta, outer))| {
+            let inner = start_row
+                .filter(|&i0| i >= i0)
+                .map(|_| inner_loop(&body.section(theta), &grid))
+                .transpose()?;
+            Ok(Row { outer, inner })
+        })
+        .collect::<Result<_>>()?;
 
-    let mut inner_collapse: Vec<Vec<(u32, u32)>> = Vec::new();
-    if let Some(i0) = cavity_rows {
-        let rows = nt + 1 - i0;
-        let mut ip = vec![DVec3::ZERO; rows * m];
-        let mut inn = vec![DVec3::ZERO; rows * m];
-        inner_collapse = ip
-            .par_chunks_mut(m)
-            .zip(inn.par_chunks_mut(m))
-            .zip(grid.theta[i0..].par_iter())
-            .map(|((p, n), &theta)| {
-                let f: LoopFrame = eval_loop(base, &grid, theta, sigma);
-                let inner = f.offset_inward(thickness_mm);
-                p.copy_from_slice(&inner.points);
-                n.copy_from_slice(&inner.normals);
-                let mut collapsed = inner.collapsed;
-                collapsed.sort_unstable();
-                collapsed
-            })
-            .collect();
-        positions.extend_from_slice(&ip);
-        normals.extend_from_slice(&inn);
+    let mut vertices: Vec<Vertex> = Vec::with_capacity((nt + 1 + inner_rows + 1) * m + 2);
+    for r in &rows {
+        vertices.extend_from_slice(&r.outer);
     }
+    let inner_base = vertices.len() as u32;
+    let mut inner_collapse = Vec::new();
+    for r in &rows {
+        if let Some((pts, collapse)) = &r.inner {
+            vertices.extend_from_slice(pts);
+            inner_collapse.push(collapse.clone());
+        }
+    }
+    let apex_point = body.apex_point();
+    let (t0, t1) = body.theta_range();
+    let s_mid = {
+        let (s0, s1) = body.outer().s_range();
+        0.5 * (s0 + s1)
+    };
+    let mut centre = |theta: f64, inner: bool, sheet: Sheet| -> u32 {
+        vertices.push(Vertex {
+            p: body.cap_centre(theta, inner),
+            n: DVec3::ZERO,
+            param: VertexParam {
+                sheet,
+                s: s_mid,
+                theta,
+            },
+        });
+        (vertices.len() - 1) as u32
+    };
+    let apex_centre = (!apex_point).then(|| centre(t0, false, Sheet::ApexCap));
+    let end_centre = match start_row {
+        Some(i0) => centre(grid.theta[i0], true, Sheet::InnerCap),
+        None => centre(t1, false, Sheet::LipCap),
+    };
 
     let assembly = Assembly {
         m: m as u32,
         nt: nt as u32,
         apex_point,
-        inner_start: cavity_rows.map(|i| i as u32),
-        inner_base: ((nt + 1) * m) as u32,
+        inner_start: start_row.map(|i| i as u32),
+        inner_base,
         inner_collapse: &inner_collapse,
+        apex_centre,
+        end_centre,
     };
-    let mut mesh = Mesh::new(positions, Vec::new());
-    assembly.emit(&mut mesh, &mut normals);
-    if sigma < 0.0 {
+    let positions: Vec<DVec3> = vertices.iter().map(|v| v.p).collect();
+    let mut mesh = Mesh::new(positions, assembly.triangles(&vertices));
+    if body.sigma() < 0.0 {
         mesh.flip();
     }
-    compact(&mut mesh, &mut normals);
+    let mut normals: Vec<DVec3> = vertices.iter().map(|v| v.n).collect();
+    cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
+    mesh.attributes.normals = Some(normals);
+    mesh.attributes.params = Some(vertices.iter().map(|v| v.param).collect());
+    compact(&mut mesh);
     let volume = mesh.signed_volume();
     if volume.is_nan() || volume <= 0.0 {
         return Err(Error::Geometry(format!(
-            "model: the solid came out with volume {volume:.3} mm³; the aperture is too thin for a {thickness_mm} mm wall at this size"
+            "model: the solid came out with volume {volume:.3} mm³; the aperture is too thin for a {} mm wall at this size",
+            body.thickness_mm()
         )));
     }
-
-    let placement = placement_of(&mesh);
+    let placement = body.placement();
     mesh.positions.par_iter_mut().for_each(|p| *p += placement);
-
-    let overlap = overlap::whorl_overlap(outer, &grid);
-    let cavity = cavity_rows.map(|i| Cavity {
-        theta_start: grid.theta[i],
-        turns: (grid.theta[nt] - grid.theta[i]) / TAU,
-    });
     Ok(Solid {
         mesh,
-        normals,
-        placement,
-        thickness_mm,
-        cavity,
+        body: body.clone(),
         rows: nt + 1,
         loop_len: m,
-        apex_point,
-        overlap,
     })
 }
 
-/// Translation that puts the lowest point at z = 0 and centres x, y.
-fn placement_of(mesh: &Mesh) -> DVec3 {
-    match mesh.bounds() {
-        Some((lo, hi)) => DVec3::new(-(lo.x + hi.x) / 2.0, -(lo.y + hi.y) / 2.0, -lo.z),
-        None => DVec3::ZERO,
+/// Most rounds of row refinement (each halves the strips that fail).
+const MAX_ROW_REFINEMENTS: usize = 8;
+
+/// Evaluates the outer loop of every row, then checks every strip between
+/// two rows: where a quad's diagonal or its edge along θ strays from the
+/// surface by more than the chord tolerance at its parameter midpoint, a
+/// row is added in the middle of the strip (relief the plan's sampling did
+/// not see). Returns the rows' outer loops, in the grid's (final) order.
+fn refine_rows(
+    body: &ShellBody,
+    grid: &Grid,
+    thetas: &mut Vec<f64>,
+    opts: &TessellationOptions,
+) -> Result<Vec<Vec<Vertex>>> {
+    let eval = |theta: f64| outer_loop(&body.section(theta), grid);
+    let mut rows: Vec<Vec<Vertex>> = thetas.par_iter().map(|&t| eval(t)).collect();
+    let mut unchecked: Vec<bool> = vec![true; rows.len() - 1];
+    for _ in 0..MAX_ROW_REFINEMENTS {
+        let bad: Vec<bool> = (0..rows.len() - 1)
+            .into_par_iter()
+            .map(|i| {
+                unchecked[i] && strip_strays(body, grid, &rows[i], &rows[i + 1], opts.chord_tol_mm)
+            })
+            .collect();
+        if !bad.contains(&true) {
+            break;
+        }
+        let (theta, rows_now) = (std::mem::take(thetas), std::mem::take(&mut rows));
+        let mids: Vec<f64> = (0..bad.len())
+            .filter(|&i| bad[i])
+            .map(|i| 0.5 * (theta[i] + theta[i + 1]))
+            .collect();
+        let mut mid_rows: Vec<Vec<Vertex>> = mids.par_iter().map(|&t| eval(t)).collect();
+        let mut next_unchecked = Vec::with_capacity(bad.len() + mids.len());
+        let mut mid_iter = mids.into_iter().zip(mid_rows.drain(..));
+        for (i, row) in rows_now.into_iter().enumerate() {
+            thetas.push(theta[i]);
+            rows.push(row);
+            if i < bad.len() {
+                if bad[i] {
+                    let (t, r) = mid_iter.next().expect("one middle row per bad strip");
+                    thetas.push(t);
+                    rows.push(r);
+                    next_unchecked.extend([true, true]);
+                } else {
+                    next_unchecked.push(false);
+                }
+            }
+        }
+        unchecked = next_unchecked;
+        let m = grid.loop_len() as u64;
+        check_triangle_budget(2 * m * thetas.len() as u64, opts)?;
     }
+    Ok(rows)
+}
+
+/// Whether some quad of the strip between rows `a` and `b` (outer wall,
+/// aperture columns) strays from the surface by more than `tol` mm: its
+/// diagonal (the shorter one, as the assembly splits it) or its edge along
+/// θ, at the parameter midpoint.
+fn strip_strays(body: &ShellBody, grid: &Grid, a: &[Vertex], b: &[Vertex], tol: f64) -> bool {
+    let surface = body.outer();
+    let ns = grid.s.len();
+    let (s0, s1) = surface.s_range();
+    let closed = body.closed();
+    let period = s1 - s0;
+    let (ta, tb) = (a[0].param.theta, b[0].param.theta);
+    let tm = 0.5 * (ta + tb);
+    let quads = if closed { ns } else { ns - 1 };
+    (0..ns).any(|j| {
+        let pa = a[j].p;
+        let pd = b[j].p;
+        let s = grid.s[j];
+        if (0.5 * (pa + pd)).distance(surface.point(s, tm)) > tol {
+            return true;
+        }
+        if j >= quads {
+            return false;
+        }
+        let k = (j + 1) % ns;
+        let (pb, pc) = (a[k].p, b[k].p);
+        let sk = if k == 0 {
+            grid.s[0] + period
+        } else {
+            grid.s[k]
+        };
+        let mid = if pa.distance_squared(pc) <= pb.distance_squared(pd) {
+            0.5 * (pa + pc)
+        } else {
+            0.5 * (pb + pd)
+        };
+        mid.distance(surface.point(0.5 * (s + sk), tm)) > tol
+    })
+}
+
+/// Puts `theta` into the sorted rows (replacing a row that is already
+/// there to rounding) and returns its index.
+fn insert_row(rows: &mut Vec<f64>, theta: f64) -> usize {
+    let scale = (rows[rows.len() - 1] - rows[0]).abs().max(1.0);
+    let k = rows.partition_point(|&t| t < theta);
+    for j in [k.saturating_sub(1), k] {
+        if j < rows.len() && (rows[j] - theta).abs() <= 1e-12 * scale {
+            rows[j] = theta;
+            return j;
+        }
+    }
+    rows.insert(k, theta);
+    k
+}
+
+/// The outer loop at the grid's parameters: arc samples, then the chord.
+fn outer_loop(sec: &Section<'_>, grid: &Grid) -> Vec<Vertex> {
+    let ns = grid.s.len();
+    let mut out = Vec::with_capacity(grid.loop_len());
+    for (j, &s) in grid.s.iter().enumerate() {
+        let (p, mut n) = sec.outer_arc(s);
+        if sec.chord.is_some() && (j == 0 || j == ns - 1) {
+            n = sec.corner_normal(s);
+        }
+        out.push(Vertex {
+            p,
+            n,
+            param: VertexParam {
+                sheet: Sheet::Outer,
+                s,
+                theta: sec.theta,
+            },
+        });
+    }
+    for k in 1..=grid.chord_points {
+        let lambda = chord_lambda(k, grid.chord_points);
+        if let Some((p, n)) = sec.outer_chord(lambda) {
+            out.push(Vertex {
+                p,
+                n,
+                param: VertexParam {
+                    sheet: Sheet::OuterChord,
+                    s: lambda,
+                    theta: sec.theta,
+                },
+            });
+        }
+    }
+    out
+}
+
+/// λ of the k-th of `n` points inside the chord (1-based).
+fn chord_lambda(k: usize, n: usize) -> f64 {
+    k as f64 / (n + 1) as f64
+}
+
+/// The inner loop at the grid's parameters, and the columns that fold onto
+/// a corner: (column, corner column).
+fn inner_loop(sec: &Section<'_>, grid: &Grid) -> Result<InnerLoop> {
+    let ns = grid.s.len();
+    let no_loop = || {
+        Error::Geometry(format!(
+            "the inner wall has no loop at θ = {:.4} inside the cavity",
+            sec.theta
+        ))
+    };
+    let corner_col = |side: usize| if side == 0 { 0 } else { ns as u32 - 1 };
+    let trims = sec.inner.and_then(|i| i.trims);
+    let mut out = Vec::with_capacity(grid.loop_len());
+    let mut collapse = Vec::new();
+    for (j, &s) in grid.s.iter().enumerate() {
+        let (p, n) = sec.inner_arc(s).ok_or_else(no_loop)?;
+        let is_corner = trims.is_some() && (j == 0 || j == ns - 1);
+        let param = match (is_corner, trims) {
+            (true, Some(t)) => {
+                let trim = t[if j == 0 { 0 } else { 1 }];
+                VertexParam {
+                    sheet: if trim.reflex {
+                        Sheet::InnerJoint
+                    } else {
+                        Sheet::InnerChord
+                    },
+                    s: if trim.reflex { s } else { trim.lambda },
+                    theta: sec.theta,
+                }
+            }
+            _ => VertexParam {
+                sheet: Sheet::Inner,
+                s,
+                theta: sec.theta,
+            },
+        };
+        if !is_corner && let Some(side) = sec.arc_trimmed_to(s) {
+            collapse.push((j as u32, corner_col(side)));
+        }
+        out.push(Vertex { p, n, param });
+    }
+    for k in 1..=grid.chord_points {
+        let lambda = chord_lambda(k, grid.chord_points);
+        let (p, n) = sec.inner_chord(lambda).ok_or_else(no_loop)?;
+        if let Some(side) = sec.chord_trimmed_to(lambda) {
+            collapse.push(((ns + k - 1) as u32, corner_col(side)));
+        }
+        out.push(Vertex {
+            p,
+            n,
+            param: VertexParam {
+                sheet: Sheet::InnerChord,
+                s: lambda,
+                theta: sec.theta,
+            },
+        });
+    }
+    collapse.sort_unstable();
+    Ok((out, collapse))
 }
 
 /// Index bookkeeping for the triangle strips of the walls, caps and lip.
@@ -198,6 +397,8 @@ struct Assembly<'a> {
     /// Per inner row: (column, corner column it collapses onto), sorted by
     /// column.
     inner_collapse: &'a [Vec<(u32, u32)>],
+    apex_centre: Option<u32>,
+    end_centre: u32,
 }
 
 impl Assembly<'_> {
@@ -218,11 +419,10 @@ impl Assembly<'_> {
         self.inner_base + (i - i0) * self.m + j
     }
 
-    fn emit(&self, mesh: &mut Mesh, normals: &mut Vec<DVec3>) {
+    fn triangles(&self, vertices: &[Vertex]) -> Vec<[u32; 3]> {
         let (m, nt) = (self.m, self.nt);
-        let pos = &mesh.positions;
         let shorter_ac = |a: u32, b: u32, c: u32, d: u32| {
-            let p = |k: u32| pos[k as usize];
+            let p = |k: u32| vertices[k as usize].p;
             p(a).distance_squared(p(c)) <= p(b).distance_squared(p(d))
         };
         let quad = |a: u32, b: u32, c: u32, d: u32, out: &mut Vec<[u32; 3]>| {
@@ -256,15 +456,14 @@ impl Assembly<'_> {
             .collect();
 
         let mut ends = Vec::new();
-        if !self.apex_point {
-            let c = add_centroid(mesh, normals, (0..m).map(|j| self.outer(0, j)));
+        if let Some(c) = self.apex_centre {
             for j in 0..m {
                 push(&mut ends, [c, self.outer(0, j + 1), self.outer(0, j)]);
             }
         }
+        let c = self.end_centre;
         match self.inner_start {
             Some(i0) => {
-                let c = add_centroid(mesh, normals, (0..m).map(|j| self.inner(i0, j)));
                 for j in 0..m {
                     push(&mut ends, [c, self.inner(i0, j), self.inner(i0, j + 1)]);
                 }
@@ -276,7 +475,6 @@ impl Assembly<'_> {
                 }
             }
             None => {
-                let c = add_centroid(mesh, normals, (0..m).map(|j| self.outer(nt, j)));
                 for j in 0..m {
                     push(&mut ends, [c, self.outer(nt, j), self.outer(nt, j + 1)]);
                 }
@@ -284,51 +482,29 @@ impl Assembly<'_> {
         }
         strips.push(ends);
         let total = strips.iter().map(Vec::len).sum();
-        mesh.triangles.reserve(total);
+        let mut triangles = Vec::with_capacity(total);
         for s in strips {
-            mesh.triangles.extend_from_slice(&s);
+            triangles.extend_from_slice(&s);
         }
-        self.cap_normals(mesh, normals);
-    }
-
-    /// Cap centres get the area-weighted normal of their fan.
-    fn cap_normals(&self, mesh: &Mesh, normals: &mut [DVec3]) {
-        let first_centre = (self.inner_base as usize) + self.inner_collapse.len() * self.m as usize;
-        let mut acc = vec![DVec3::ZERO; normals.len().saturating_sub(first_centre)];
-        if acc.is_empty() {
-            return;
-        }
-        for &[a, b, c] in &mesh.triangles {
-            for v in [a, b, c] {
-                if v as usize >= first_centre {
-                    let [pa, pb, pc] = [a, b, c].map(|k| mesh.positions[k as usize]);
-                    acc[v as usize - first_centre] += (pb - pa).cross(pc - pa);
-                }
-            }
-        }
-        for (k, n) in acc.into_iter().enumerate() {
-            normals[first_centre + k] = n.normalize_or_zero();
-        }
+        triangles
     }
 }
 
-/// Adds the centroid of the closed polyline `ring` (weighted by length, so
-/// it does not depend on how densely the loop is sampled) as a new vertex
-/// and returns its index. Caps fan out from it.
-fn add_centroid(mesh: &mut Mesh, normals: &mut Vec<DVec3>, ring: impl Iterator<Item = u32>) -> u32 {
-    let pts: Vec<DVec3> = ring.map(|k| mesh.positions[k as usize]).collect();
-    let n = pts.len();
-    let (mut sum, mut len) = (DVec3::ZERO, 0.0);
-    for i in 0..n {
-        let (a, b) = (pts[i], pts[(i + 1) % n]);
-        let l = a.distance(b);
-        sum += 0.5 * (a + b) * l;
-        len += l;
+/// Cap centres get the area-weighted normal of their fan.
+fn cap_normals(mesh: &Mesh, normals: &mut [DVec3], centres: &[Option<u32>]) {
+    let centres: Vec<u32> = centres.iter().flatten().copied().collect();
+    let mut acc = vec![DVec3::ZERO; centres.len()];
+    for &[a, b, c] in &mesh.triangles {
+        for v in [a, b, c] {
+            if let Some(k) = centres.iter().position(|&x| x == v) {
+                let [pa, pb, pc] = [a, b, c].map(|k| mesh.positions[k as usize]);
+                acc[k] += (pb - pa).cross(pc - pa);
+            }
+        }
     }
-    let c = if len > 0.0 { sum / len } else { pts[0] };
-    mesh.positions.push(c);
-    normals.push(DVec3::ZERO);
-    (mesh.positions.len() - 1) as u32
+    for (k, n) in acc.into_iter().enumerate() {
+        normals[centres[k] as usize] = n.normalize_or_zero();
+    }
 }
 
 /// Pushes a triangle unless collapsed vertices made it degenerate.
@@ -338,8 +514,9 @@ fn push(out: &mut Vec<[u32; 3]>, t: [u32; 3]) {
     }
 }
 
-/// Drops vertices no triangle uses (collapsed apex and corner points).
-fn compact(mesh: &mut Mesh, normals: &mut Vec<DVec3>) {
+/// Drops vertices no triangle uses (collapsed apex and corner points),
+/// with their attributes.
+fn compact(mesh: &mut Mesh) {
     let mut map = vec![u32::MAX; mesh.positions.len()];
     for t in &mesh.triangles {
         for &v in t {
@@ -347,19 +524,29 @@ fn compact(mesh: &mut Mesh, normals: &mut Vec<DVec3>) {
         }
     }
     let mut next = 0u32;
-    let mut positions = Vec::with_capacity(mesh.positions.len());
-    let mut kept_normals = Vec::with_capacity(normals.len());
+    let mut kept = Vec::with_capacity(mesh.positions.len());
     for (k, slot) in map.iter_mut().enumerate() {
         if *slot == 0 {
             *slot = next;
             next += 1;
-            positions.push(mesh.positions[k]);
-            kept_normals.push(normals[k]);
+            kept.push(k);
         }
+    }
+    fn pick<T: Copy>(v: &[T], kept: &[usize]) -> Vec<T> {
+        kept.iter().map(|&k| v[k]).collect()
     }
     mesh.triangles
         .par_iter_mut()
         .for_each(|t| *t = t.map(|v| map[v as usize]));
-    mesh.positions = positions;
-    *normals = kept_normals;
+    mesh.positions = pick(&mesh.positions, &kept);
+    let a = &mut mesh.attributes;
+    if let Some(v) = &a.normals {
+        a.normals = Some(pick(v, &kept));
+    }
+    if let Some(v) = &a.params {
+        a.params = Some(pick(v, &kept));
+    }
+    if let Some(v) = &a.colours {
+        a.colours = Some(pick(v, &kept));
+    }
 }

@@ -33,11 +33,16 @@ pub enum Sheet {
     OuterChord,
     /// The chord's offset on the inner loop: (λ, θ) along the same chord.
     InnerChord,
+    /// The middle of the round join at a reflex corner of the inner loop:
+    /// (s of the corner, θ).
+    InnerJoint,
     /// The centre of the cap closing the outer wall at the apex: (s, θ) of
     /// the cap's row (s the middle of the aperture's range).
     ApexCap,
     /// The centre of the cap closing the cavity where it starts.
     InnerCap,
+    /// The centre of the cap closing the lip of a shell with no cavity.
+    LipCap,
     /// A vertex made by an operation after meshing (fusion); its
     /// parameters are interpolated from the vertices it was made between.
     Derived,

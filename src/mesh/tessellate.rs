@@ -14,6 +14,14 @@ const MIN_EDGE_MM: f64 = 0.005;
 const CURVATURE_SAMPLES: usize = 4096;
 /// θ samples used to plan the rows (enough to see ribs a few degrees apart).
 const ROW_PLAN_SAMPLES: usize = 8192;
+/// Share of the chord tolerance each direction of the grid may use: a
+/// quad's diagonal bends by about the sum of its two sides' sagittas (on a
+/// convex patch), and the diagonal must keep within the tolerance too.
+const DIRECTION_SHARE: f64 = 0.5;
+/// Rows the aperture samples are planned from: a subsample of the planned
+/// rows (which crowd where relief bends the surface along growth), so relief
+/// anywhere along growth is seen.
+const S_PLAN_ROWS: usize = 128;
 
 /// How finely to tessellate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,28 +85,34 @@ impl Grid {
 
 /// Plans the grid of `surface` for the given tolerance.
 pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Grid> {
-    let tol = opts.chord_tol_mm;
-    if !(tol.is_finite() && tol > 0.0) {
+    if !(opts.chord_tol_mm.is_finite() && opts.chord_tol_mm > 0.0) {
         return Err(Error::spec(
             "mesh.chord_tol_mm",
             "must be a positive number",
         ));
     }
+    let tol = DIRECTION_SHARE * opts.chord_tol_mm;
     let (t0, t1) = surface.theta_range();
     let closed = surface.s_closed();
-    let rows_for_s = [t1, t0 + 0.5 * (t1 - t0), t0];
-    let s = aperture_samples(surface, &rows_for_s, tol, closed);
-
-    let chord_points = if closed {
-        0
-    } else {
-        let (a, b) = (surface.point(s[0], t1), surface.point(s[s.len() - 1], t1));
-        let spacing = mean_spacing(surface, &s, t1);
-        let segments = (a.distance(b) / spacing.max(1e-12)).ceil().max(2.0);
-        segments as usize - 1
-    };
+    // Two passes: a first plan of the rows from samples planned on three
+    // rows, then the samples again from a spread of those rows, then the
+    // rows for the final samples.
+    let first = aperture_samples(surface, &[t1, t0 + 0.5 * (t1 - t0), t0], tol, closed);
+    let rough = row_samples(
+        surface,
+        &first,
+        loop_len(surface, &first, t1),
+        t0,
+        t1,
+        opts.chord_tol_mm,
+    )?;
+    let stride = rough.len().div_ceil(S_PLAN_ROWS).max(1);
+    let mut plan_rows: Vec<f64> = rough.iter().copied().step_by(stride).collect();
+    plan_rows.push(t1);
+    let s = aperture_samples(surface, &plan_rows, tol, closed);
+    let chord_points = chord_points(surface, &s, t1);
     let loop_len = s.len() + chord_points;
-    let theta = row_samples(surface, &s, loop_len, t0, t1, tol)?;
+    let theta = row_samples(surface, &s, loop_len, t0, t1, opts.chord_tol_mm)?;
 
     // The outer wall alone: two triangles per grid point (the solid adds
     // the inner wall's share once it knows where the cavity runs).
@@ -108,6 +122,38 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
         chord_points,
         theta,
     })
+}
+
+/// Points on the chord of an open aperture: spaced like the aperture's.
+fn chord_points(surface: &dyn Surface, s: &[f64], theta: f64) -> usize {
+    if surface.s_closed() {
+        return 0;
+    }
+    let (a, b) = (
+        surface.point(s[0], theta),
+        surface.point(s[s.len() - 1], theta),
+    );
+    let spacing = mean_spacing(surface, s, theta);
+    let segments = (a.distance(b) / spacing.max(1e-12)).ceil().max(2.0);
+    segments as usize - 1
+}
+
+/// The largest x ≥ 0 with a·x² + b·x + c ≤ 0 (a, b ≥ 0, c < 0): the
+/// longest step along θ that keeps the bend within the budget. A column
+/// already over budget along s (c ≥ 0) asks for a fine step rather than
+/// none.
+fn max_theta_step(a: f64, b: f64, c: f64) -> f64 {
+    let c = c.min(-f64::MIN_POSITIVE);
+    if a <= 1e-300 {
+        return if b <= 1e-300 { f64::INFINITY } else { -c / b };
+    }
+    // The root of the quadratic, in the cancellation-free form.
+    let disc = (b * b - 4.0 * a * c).sqrt();
+    -2.0 * c / (b + disc)
+}
+
+fn loop_len(surface: &dyn Surface, s: &[f64], theta: f64) -> usize {
+    s.len() + chord_points(surface, s, theta)
 }
 
 /// Refuses a mesh of `estimate` triangles over the budget, naming the knobs.
@@ -125,8 +171,9 @@ pub fn check_triangle_budget(estimate: u64, opts: &TessellationOptions) -> Resul
 }
 
 /// s samples that keep every chord within `tol` of the curve on the given
-/// rows: the sagitta of a chord L on curvature κ is κL²/8, so samples are
-/// spread with density √(κ/8tol) per unit length.
+/// rows: a chord over Δs misses the curve's point at the parameter midpoint
+/// by |∂²p/∂s²|·Δs²/8 (the sagitta, plus the drift of an uneven parameter),
+/// so samples are spread with density √(|∂²p/∂s²| / 8tol) per unit of s.
 fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool) -> Vec<f64> {
     let (s0, s1) = surface.s_range();
     let n = CURVATURE_SAMPLES;
@@ -137,13 +184,9 @@ fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool)
             let s = s0 + h * k as f64;
             rows.iter()
                 .map(|&t| {
-                    let d = surface.eval(s, t).ds;
-                    let speed = d.length();
                     let (sa, sb) = ((s - 0.5 * h).max(s0), (s + 0.5 * h).min(s1));
-                    let ta = surface.eval(sa, t).ds.normalize_or_zero();
-                    let tb = surface.eval(sb, t).ds.normalize_or_zero();
-                    let kappa = (tb - ta).length() / ((sb - sa) * speed).max(1e-300);
-                    speed * (kappa / (8.0 * tol)).sqrt()
+                    let pss = (surface.eval(sb, t).ds - surface.eval(sa, t).ds) / (sb - sa);
+                    (pss.length() / (8.0 * tol)).sqrt()
                 })
                 .fold(0.0, f64::max)
         })
@@ -202,8 +245,10 @@ fn mean_spacing(surface: &dyn Surface, s: &[f64], theta: f64) -> f64 {
 
 /// Rows along θ: the step at each θ is the mean edge along the aperture
 /// divided by the mean speed |∂p/∂θ|, so quads are near square everywhere;
-/// where relief (ribs, nodules) bends the surface along growth, rows are
-/// added until chords along θ also keep within the tolerance.
+/// where the surface bends along growth or twists (ribs, nodules), rows are
+/// added until every edge of a quad — along θ and the diagonal — keeps
+/// within the tolerance: |p_ss|Δs² + 2|p_sθ|ΔsΔθ + |p_θθ|Δθ² ≤ 8·tol, with
+/// Δs the grid's own spacing at that column.
 fn row_samples(
     surface: &dyn Surface,
     s: &[f64],
@@ -215,12 +260,21 @@ fn row_samples(
     let n = ROW_PLAN_SAMPLES;
     let h = (t1 - t0) / n as f64;
     let stride = (s.len() / 32).max(1);
-    let cols: Vec<f64> = s.iter().copied().step_by(stride).collect();
+    // Columns, with the parameter spacing of the grid around each.
+    let cols: Vec<(f64, f64)> = (0..s.len())
+        .step_by(stride)
+        .map(|i| {
+            let (a, b) = (s[i.saturating_sub(1)], s[(i + 1).min(s.len() - 1)]);
+            let steps = (i + 1).min(s.len() - 1) - i.saturating_sub(1);
+            (s[i], (b - a) / steps.max(1) as f64)
+        })
+        .collect();
+    let (s_lo, s_hi) = surface.s_range();
     let rows_per_radian: Vec<f64> = (0..=n)
         .into_par_iter()
         .map(|k| {
             let t = t0 + h * k as f64;
-            let pts: Vec<_> = cols.iter().map(|&si| surface.eval(si, t)).collect();
+            let pts: Vec<_> = cols.iter().map(|&(si, _)| surface.eval(si, t)).collect();
             let mut perimeter: f64 = pts.windows(2).map(|w| w[0].p.distance(w[1].p)).sum();
             if let (Some(a), Some(b)) = (pts.first(), pts.last()) {
                 // The wrap (closed) or the chord (open): either way the loop closes.
@@ -229,24 +283,21 @@ fn row_samples(
             let speed = pts.iter().map(|q| q.dtheta.length()).sum::<f64>() / pts.len() as f64;
             let edge = (perimeter / loop_len as f64).max(MIN_EDGE_MM);
             let dt = 0.25 * h;
-            let chordal = cols
+            let (ta, tb) = ((t - dt).max(t0), (t + dt).min(t1));
+            let bending = cols
                 .iter()
-                .zip(&pts)
-                .map(|(&si, q)| {
-                    let a = surface
-                        .eval(si, (t - dt).max(t0))
-                        .dtheta
-                        .normalize_or_zero();
-                    let b = surface
-                        .eval(si, (t + dt).min(t1))
-                        .dtheta
-                        .normalize_or_zero();
-                    let v = q.dtheta.length();
-                    let kappa = (b - a).length() / (2.0 * dt * v).max(1e-300);
-                    v * (kappa / (8.0 * tol)).sqrt()
+                .map(|&(si, ds)| {
+                    let (ea, eb) = (surface.eval(si, ta), surface.eval(si, tb));
+                    let ptt = (eb.dtheta - ea.dtheta).length() / (tb - ta).max(1e-300);
+                    let pst = (eb.ds - ea.ds).length() / (tb - ta).max(1e-300);
+                    let hs = 0.25 * ds.abs().max(1e-12);
+                    let (sa, sb) = ((si - hs).max(s_lo), (si + hs).min(s_hi));
+                    let pss = (surface.eval(sb, t).ds - surface.eval(sa, t).ds).length()
+                        / (sb - sa).max(1e-300);
+                    1.0 / max_theta_step(ptt, 2.0 * pst * ds.abs(), pss * ds * ds - 8.0 * tol)
                 })
                 .fold(0.0, f64::max);
-            (speed / edge).max(chordal)
+            (speed / edge).max(bending)
         })
         .collect();
     if rows_per_radian.iter().any(|r| !r.is_finite()) {

@@ -680,10 +680,10 @@ impl Protocol {
                     if rest.contains('P') {
                         self.pop_where(now, |t| t.n.is_none() && !t.poke && !t.is_m105);
                     }
-                } else if let Some(t) = self.pop_where(now, |t| !t.is_m105) {
-                    if let Some(n) = t.n {
-                        self.confirm_below(n + 1, now);
-                    }
+                } else if let Some(t) = self.pop_where(now, |t| !t.is_m105)
+                    && let Some(n) = t.n
+                {
+                    self.confirm_below(n + 1, now);
                 }
             }
         }
@@ -1028,18 +1028,18 @@ impl Protocol {
         }
         let t = self.opts.timeouts.clone();
         if self.phase == Phase::Connecting {
-            if let Some(s) = self.connect_sent_s {
-                if now >= s + t.connect_retry_s {
-                    if self.connect_attempts >= t.connect_attempts {
-                        self.outcome = Some(Outcome::NoPrinter);
-                        return;
-                    }
-                    // Boards that reset on open drop what arrives while booting.
-                    self.inflight.clear();
-                    self.next_n = 0;
-                    self.connect_sent_s = None;
-                    self.stats.timeouts += 1;
+            if let Some(s) = self.connect_sent_s
+                && now >= s + t.connect_retry_s
+            {
+                if self.connect_attempts >= t.connect_attempts {
+                    self.outcome = Some(Outcome::NoPrinter);
+                    return;
                 }
+                // Boards that reset on open drop what arrives while booting.
+                self.inflight.clear();
+                self.next_n = 0;
+                self.connect_sent_s = None;
+                self.stats.timeouts += 1;
             }
             return;
         }

@@ -2,7 +2,6 @@
 //! whorl's. The solid stays one closed surface there but self-intersects;
 //! the report says where so a later union can resolve it.
 
-use crate::mesh::tessellate::Grid;
 use crate::shell::surface::Surface;
 use rayon::prelude::*;
 
@@ -31,9 +30,8 @@ impl WhorlOverlap {
 
 /// Compares each sampled loop with the loop one whorl earlier, both in
 /// meridional coordinates (distance from the axis, height).
-pub fn whorl_overlap(surface: &dyn Surface, grid: &Grid) -> WhorlOverlap {
+pub fn whorl_overlap(surface: &dyn Surface, (t0, t1): (f64, f64)) -> WhorlOverlap {
     let period = surface.whorl_period();
-    let (t0, t1) = (grid.theta[0], grid.theta[grid.theta.len() - 1]);
     if t1 - period <= t0 {
         return WhorlOverlap::default();
     }

@@ -1,5 +1,6 @@
 //! Geometry core: shell models, solids, presets, STL, the `generate` command.
 
+mod body;
 mod cli;
 mod models;
 mod volume;
@@ -19,6 +20,23 @@ pub fn build(spec: &ShellSpec) -> Solid {
     build_solid(spec, &opts).unwrap()
 }
 
+/// Every preset's spec and solid at the test tolerance, built once for all
+/// the tests that read them.
+pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
+    static SOLIDS: std::sync::OnceLock<Vec<(&'static str, ShellSpec, Solid)>> =
+        std::sync::OnceLock::new();
+    SOLIDS.get_or_init(|| {
+        shell_preset_names()
+            .into_iter()
+            .map(|name| {
+                let spec = shell_preset(name).unwrap();
+                let solid = build(&spec);
+                (name, spec, solid)
+            })
+            .collect()
+    })
+}
+
 /// Closed, consistently oriented, one component, Euler characteristic 2.
 pub fn assert_closed_sphere(name: &str, solid: &Solid) {
     let topo = solid.mesh.topology();
@@ -30,7 +48,7 @@ pub fn assert_closed_sphere(name: &str, solid: &Solid) {
         solid.mesh.positions.len(),
         "{name}: unused vertices"
     );
-    assert_eq!(solid.normals.len(), solid.mesh.positions.len(), "{name}");
+    assert_eq!(solid.normals().len(), solid.mesh.positions.len(), "{name}");
     let v = solid.mesh.signed_volume();
     assert!(v > 0.0, "{name}: volume {v}");
 }
@@ -59,13 +77,11 @@ fn arc_panels(spec: &ShellSpec) -> usize {
 
 #[test]
 fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
-    let names = shell_preset_names();
-    assert!(names.len() >= 22, "presets: {names:?}");
+    let all = presets();
+    assert!(all.len() >= 22, "presets: {}", all.len());
     let mut failures = Vec::new();
-    for name in names {
-        let spec = shell_preset(name).unwrap();
-        let solid = build(&spec);
-        assert_closed_sphere(name, &solid);
+    for (name, spec, solid) in all {
+        assert_closed_sphere(name, solid);
 
         let surfaces = spec.surfaces().unwrap();
         let sigma = volume::orientation(surfaces.base.as_ref());
@@ -73,13 +89,13 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
             outer: surfaces.outer.as_ref(),
             base: surfaces.base.as_ref(),
             sigma,
-            t: solid.thickness_mm,
+            t: solid.thickness_mm(),
             closed: surfaces.outer.s_closed(),
         };
         let theta = surfaces.outer.theta_range();
-        let panels = (arc_panels(&spec), outer_theta_panels(&spec, theta), 192);
+        let panels = (arc_panels(spec), outer_theta_panels(spec, theta), 192);
         let expected =
-            volume::solid_volume(&loops, theta, solid.cavity.map(|c| c.theta_start), panels);
+            volume::solid_volume(&loops, theta, solid.cavity().map(|c| c.theta_start), panels);
         let got = solid.mesh.signed_volume();
         let rel = (got - expected).abs() / expected;
         let line = format!(

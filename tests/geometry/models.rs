@@ -219,8 +219,8 @@ proptest! {
 fn a_zero_radius_apex_closes_in_a_point_and_others_get_a_cap() {
     // Williams' torus starts with w(0) = 0: every apex point coincides.
     let torus = crate::build(&shell_preset("periwinkle").unwrap());
-    assert!(torus.apex_point);
+    assert!(torus.apex_point());
     crate::assert_closed_sphere("periwinkle", &torus);
     let cortie = crate::build(&shell_preset("natalina").unwrap());
-    assert!(!cortie.apex_point);
+    assert!(!cortie.apex_point());
 }

@@ -118,7 +118,7 @@ impl Loops<'_> {
 
     /// The chord's offset at θ: a + λ(b − a) − t n, n in the aperture's
     /// plane, away from the lumen.
-    fn chord_offset_at(&self, theta: f64) -> impl Fn(f64) -> DVec3 + use<> {
+    pub fn chord_offset_at(&self, theta: f64) -> impl Fn(f64) -> DVec3 + use<> {
         let (s0, s1) = self.base.s_range();
         let (a, b) = (self.base.point(s1, theta), self.base.point(s0, theta));
         let (_, u, v) = self.plane(theta);

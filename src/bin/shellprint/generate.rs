@@ -163,31 +163,31 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
         solid.rows,
         solid.loop_len
     );
-    match &solid.cavity {
+    match solid.cavity() {
         Some(c) => outln!(
             "  wall {:.2} mm; cavity over the last {:.2} turns (solid towards the apex)",
-            solid.thickness_mm,
+            solid.thickness_mm(),
             c.turns
         ),
         None => outln!(
             "  wall {:.2} mm does not fit inside the aperture anywhere: the shell is solid",
-            solid.thickness_mm
+            solid.thickness_mm()
         ),
     }
-    if solid.apex_point {
+    if solid.apex_point() {
         outln!("  the apex has zero radius: closed in a point");
     }
-    if solid.overlap.any() {
-        let from = solid
-            .overlap
+    let overlap = solid.overlap();
+    if overlap.any() {
+        let from = overlap
             .first_theta
             .map(|t| format!(" from turn {:.1}", t / std::f64::consts::TAU))
             .unwrap_or_default();
         outln!(
             "  whorls overlap in {} of {} sampled rows{from} (up to {:.0}% of a loop): one closed surface, self-intersecting there",
-            solid.overlap.overlapping_rows,
-            solid.overlap.sampled_rows,
-            100.0 * solid.overlap.max_fraction
+            overlap.overlapping_rows,
+            overlap.sampled_rows,
+            100.0 * overlap.max_fraction
         );
     }
     Ok(())

@@ -1,3 +1,390 @@
-//! The printed solid, analytically.
+//! The printed solid, analytically: [`ShellBody`].
+//!
+//! Every decision about the solid is made here, once: the outer surface
+//! (with relief) and the base surface the inner wall follows, which way is
+//! out, the wall thickness, where the cavity starts, how open apertures
+//! are closed (the chord, its offset, the corner trims), the caps, the lip,
+//! and the placement on the bed. The mesher, the checks, the slicer and the
+//! colour writers read this one definition.
+//!
+//! ```text
+//!                  θ0 (apex)                     θ_c (cavity)                  θ1 (lip)
+//! outer wall  ─────┬──────────────────────────────┬────────────────────────────┐
+//!  apex cap ──────►│      solid                   │ inner cap   cavity         │◄── lip
+//! inner wall       │                              └────────────────────────────┘
+//! ```
+//!
+//! Sheets of the boundary, and their parameters:
+//! - **outer**: the outer surface p(s, θ), s over the aperture, θ0 ≤ θ ≤ θ1;
+//! - **outer chord** (open apertures): a(θ) + λ(b(θ) − a(θ)), from the
+//!   aperture's s-end a = p(s1, θ) to its s-start b = p(s0, θ);
+//! - **inner**: the base surface offset inward by t along its exact normal,
+//!   q = b(s, θ) − t·n̂, for θ_c ≤ θ ≤ θ1, trimmed at each corner where it
+//!   meets the chord's offset ([`Section::inner_arc`]);
+//! - **inner chord**: the base chord offset by t in the aperture's plane,
+//!   held between the two trim points ([`Section::inner_chord`]);
+//! - **apex cap**: the fan from the outer loop at θ0 to its centroid (a
+//!   single point when the apex has zero radius); **inner cap**: the fan
+//!   from the inner loop at θ_c to its centroid;
+//! - **lip**: the ruled band joining the outer loop at θ1 to the inner
+//!   loop at θ1, point by point at equal parameters (a trimmed point joins
+//!   its corner).
+//!
+//! Points of the body are in model millimetres; add [`ShellBody::placement`]
+//! for the printed position (lowest point on z = 0, centred in x and y).
 
-pub(crate) mod loops;
+mod fit;
+mod section;
+
+pub use section::{Chord, InnerSection, NoInnerLoop, Section, Trim};
+
+use crate::error::{Error, Result};
+use crate::shell::overlap::{self, WhorlOverlap};
+use crate::shell::spec::ShellSpec;
+use crate::shell::surface::Surface;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::f64::consts::TAU;
+use std::sync::Arc;
+
+/// Samples of a loop for its (length-weighted) centroid.
+const CENTROID_SAMPLES: usize = 1024;
+/// Samples around the aperture when finding the lowest point.
+const PLACEMENT_S_SAMPLES: usize = 256;
+/// Rows per turn when finding the lowest point (at most 4096 rows).
+const PLACEMENT_ROWS_PER_TURN: f64 = 256.0;
+const PLACEMENT_MAX_ROWS: usize = 4096;
+/// Newton steps polishing the lowest point.
+const PLACEMENT_NEWTON_STEPS: usize = 30;
+/// Samples of the lip loop for the outward sign.
+const ORIENTATION_SAMPLES: usize = 512;
+/// Two points closer than this (relative to the shell's scale) coincide.
+const POINT_APEX_REL: f64 = 1e-12;
+
+/// Where the inner wall (the shell's cavity) runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cavity {
+    /// θ at which the inner wall starts (closed there by a cap).
+    pub theta_start: f64,
+    /// Turns of the shell the cavity spans.
+    pub turns: f64,
+}
+
+/// The printed solid, analytically. Cheap to clone (the surfaces are
+/// shared).
+#[derive(Clone)]
+pub struct ShellBody {
+    outer: Arc<dyn Surface>,
+    base: Arc<dyn Surface>,
+    sigma: f64,
+    thickness_mm: f64,
+    theta_range: (f64, f64),
+    closed: bool,
+    cavity: Option<Cavity>,
+    apex_point: bool,
+    placement: DVec3,
+    overlap: WhorlOverlap,
+}
+
+impl std::fmt::Debug for ShellBody {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShellBody")
+            .field("sigma", &self.sigma)
+            .field("thickness_mm", &self.thickness_mm)
+            .field("theta_range", &self.theta_range)
+            .field("closed", &self.closed)
+            .field("cavity", &self.cavity)
+            .field("apex_point", &self.apex_point)
+            .field("placement", &self.placement)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ShellBody {
+    /// The body of a spec at its own wall settings.
+    pub fn from_spec(spec: &ShellSpec) -> Result<ShellBody> {
+        let surfaces = spec.surfaces()?;
+        ShellBody::new(
+            Arc::from(surfaces.outer),
+            Arc::from(surfaces.base),
+            spec.wall.thickness_mm,
+            spec.wall.inner_turns,
+        )
+    }
+
+    /// The body of `outer` (with relief) whose inner wall is offset from
+    /// `base` (the same shell without relief; pass `outer` again when there
+    /// is none), both in mm over the same parameter domain.
+    pub fn new(
+        outer: Arc<dyn Surface>,
+        base: Arc<dyn Surface>,
+        thickness_mm: f64,
+        inner_turns: Option<f64>,
+    ) -> Result<ShellBody> {
+        if !(thickness_mm.is_finite() && thickness_mm > 0.0) {
+            return Err(Error::spec(
+                "wall.thickness_mm",
+                "must be a positive number",
+            ));
+        }
+        let theta_range = outer.theta_range();
+        let closed = outer.s_closed();
+        let sigma = outward_sign(base.as_ref());
+        let mut body = ShellBody {
+            outer,
+            base,
+            sigma,
+            thickness_mm,
+            theta_range,
+            closed,
+            cavity: None,
+            apex_point: false,
+            placement: DVec3::ZERO,
+            overlap: WhorlOverlap::default(),
+        };
+        body.apex_point = body.loop_is_point(theta_range.0);
+        body.cavity = fit::cavity_start(&body, inner_turns).map(|theta_start| Cavity {
+            theta_start,
+            turns: (theta_range.1 - theta_start) / TAU,
+        });
+        body.placement = body.find_placement()?;
+        body.overlap = overlap::whorl_overlap(body.outer.as_ref(), theta_range);
+        Ok(body)
+    }
+
+    /// The outer surface (with relief), in model mm.
+    pub fn outer(&self) -> &dyn Surface {
+        self.outer.as_ref()
+    }
+
+    /// The surface the inner wall is offset from (no relief).
+    pub fn base(&self) -> &dyn Surface {
+        self.base.as_ref()
+    }
+
+    /// ±1: the sign that makes ∂p/∂s × ∂p/∂θ point out of the shell.
+    pub fn sigma(&self) -> f64 {
+        self.sigma
+    }
+
+    pub fn thickness_mm(&self) -> f64 {
+        self.thickness_mm
+    }
+
+    /// The θ range of the solid, apex to lip.
+    pub fn theta_range(&self) -> (f64, f64) {
+        self.theta_range
+    }
+
+    /// True when the aperture curve is closed (no chord).
+    pub fn closed(&self) -> bool {
+        self.closed
+    }
+
+    /// `None` when the wall does not fit anywhere: the shell is solid.
+    pub fn cavity(&self) -> Option<Cavity> {
+        self.cavity
+    }
+
+    /// True when the apex has zero radius and closes in a point.
+    pub fn apex_point(&self) -> bool {
+        self.apex_point
+    }
+
+    /// Added to body points to place the shell on the bed: its lowest point
+    /// at z = 0 and its bounding box centred on the z axis.
+    pub fn placement(&self) -> DVec3 {
+        self.placement
+    }
+
+    /// Where whorls reach into the previous whorl.
+    pub fn overlap(&self) -> &WhorlOverlap {
+        &self.overlap
+    }
+
+    /// Whether θ lies in the cavity.
+    pub fn in_cavity(&self, theta: f64) -> bool {
+        self.cavity.is_some_and(|c| theta >= c.theta_start)
+    }
+
+    /// The exact section at θ (with its inner loop when θ is in the cavity).
+    pub fn section(&self, theta: f64) -> Section<'_> {
+        Section::new(self, theta, self.in_cavity(theta))
+    }
+
+    /// The centre of the cap at θ: the length-weighted centroid of the
+    /// outer loop (`inner` false) or of the inner loop.
+    pub fn cap_centre(&self, theta: f64, inner: bool) -> DVec3 {
+        let sec = Section::new(self, theta, inner);
+        let (s0, s1) = self.outer.s_range();
+        let n = CENTROID_SAMPLES;
+        let denom = if self.closed { n } else { n - 1 } as f64;
+        // The polyline closes from the last sample back to the first: along
+        // the chord (or its offset, between the trims) for open apertures.
+        let pts: Vec<DVec3> = (0..n)
+            .map(|k| {
+                let s = s0 + (s1 - s0) * k as f64 / denom;
+                if inner {
+                    sec.inner_arc(s).map_or(DVec3::ZERO, |x| x.0)
+                } else {
+                    sec.outer_arc(s).0
+                }
+            })
+            .collect();
+        length_weighted_centroid(&pts)
+    }
+
+    /// The length-weighted centroid of the outer loop at θ.
+    pub fn loop_centroid(&self, theta: f64) -> DVec3 {
+        self.cap_centre(theta, false)
+    }
+
+    fn loop_is_point(&self, theta: f64) -> bool {
+        let (s0, s1) = self.outer.s_range();
+        let pts: Vec<DVec3> = (0..=64)
+            .map(|k| self.outer.point(s0 + (s1 - s0) * k as f64 / 64.0, theta))
+            .collect();
+        let first = pts[0];
+        let scale = 1.0 + first.length();
+        pts.iter()
+            .all(|p| p.distance(first) <= POINT_APEX_REL * scale)
+    }
+
+    /// The translation that puts the lowest point at z = 0 and centres the
+    /// bounding box in x and y. The chord and the caps lie within the
+    /// outer surface's hull, so the outer surface's bounds are the solid's.
+    fn find_placement(&self) -> Result<DVec3> {
+        let surface = self.outer.as_ref();
+        let (s0, s1) = surface.s_range();
+        let (t0, t1) = self.theta_range;
+        let rows = (((t1 - t0) / TAU * PLACEMENT_ROWS_PER_TURN).ceil() as usize)
+            .clamp(64, PLACEMENT_MAX_ROWS);
+        let ns = PLACEMENT_S_SAMPLES;
+        let per_row: Vec<(DVec3, DVec3, (f64, f64, f64))> = (0..=rows)
+            .into_par_iter()
+            .map(|i| {
+                let t = t0 + (t1 - t0) * i as f64 / rows as f64;
+                let mut lo = DVec3::splat(f64::INFINITY);
+                let mut hi = DVec3::splat(f64::NEG_INFINITY);
+                let mut lowest = (f64::INFINITY, s0, t);
+                for j in 0..=ns {
+                    let s = s0 + (s1 - s0) * j as f64 / ns as f64;
+                    let p = surface.point(s, t);
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                    if p.z < lowest.0 {
+                        lowest = (p.z, s, t);
+                    }
+                }
+                (lo, hi, lowest)
+            })
+            .collect();
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        let mut lowest = (f64::INFINITY, s0, t0);
+        for (l, h, w) in per_row {
+            lo = lo.min(l);
+            hi = hi.max(h);
+            if w.0 < lowest.0 {
+                lowest = w;
+            }
+        }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err(Error::Geometry(
+                "the surface is not finite over its range".into(),
+            ));
+        }
+        let z_min = polish_minimum_z(surface, lowest.1, lowest.2, (s0, s1), (t0, t1)).min(lo.z);
+        Ok(DVec3::new(
+            -(lo.x + hi.x) / 2.0,
+            -(lo.y + hi.y) / 2.0,
+            -z_min,
+        ))
+    }
+}
+
+/// Refines the lowest z near (s, θ) by damped Newton steps on ∇z = 0 (the
+/// Hessian by differences of the exact gradient), kept inside the domain;
+/// returns the lowest z seen.
+fn polish_minimum_z(
+    surface: &dyn Surface,
+    mut s: f64,
+    mut t: f64,
+    sr: (f64, f64),
+    tr: (f64, f64),
+) -> f64 {
+    let z = |s: f64, t: f64| surface.point(s, t).z;
+    let grad = |s: f64, t: f64| {
+        let e = surface.eval(s, t);
+        (e.ds.z, e.dtheta.z)
+    };
+    let mut best = z(s, t);
+    let hs = 1e-6 * (sr.1 - sr.0).max(1e-9);
+    let ht = 1e-6 * (tr.1 - tr.0).max(1e-9);
+    for _ in 0..PLACEMENT_NEWTON_STEPS {
+        let (gs, gt) = grad(s, t);
+        let (gs_s, gt_s) = grad((s + hs).min(sr.1), t);
+        let (gs_t, gt_t) = grad(s, (t + ht).min(tr.1));
+        let (a, b, c) = (
+            (gs_s - gs) / hs,
+            0.5 * ((gt_s - gt) / hs + (gs_t - gs) / ht),
+            (gt_t - gt) / ht,
+        );
+        let det = a * c - b * b;
+        // Newton where the Hessian is positive definite; else a gradient step.
+        let (ds, dt) = if a > 0.0 && det > 0.0 {
+            (-(c * gs - b * gt) / det, -(a * gt - b * gs) / det)
+        } else {
+            (-gs * hs * 1e3, -gt * ht * 1e3)
+        };
+        let mut step = 1.0;
+        let mut moved = false;
+        for _ in 0..20 {
+            let (ns, nt) = (
+                (s + step * ds).clamp(sr.0, sr.1),
+                (t + step * dt).clamp(tr.0, tr.1),
+            );
+            let zn = z(ns, nt);
+            if zn < best {
+                best = zn;
+                s = ns;
+                t = nt;
+                moved = true;
+                break;
+            }
+            step *= 0.5;
+        }
+        if !moved {
+            break;
+        }
+    }
+    best
+}
+
+/// The centroid of a closed polyline, weighted by length (so it does not
+/// depend on how densely the loop is sampled).
+pub fn length_weighted_centroid(pts: &[DVec3]) -> DVec3 {
+    let n = pts.len();
+    let (mut sum, mut len) = (DVec3::ZERO, 0.0);
+    for i in 0..n {
+        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        let l = a.distance(b);
+        sum += 0.5 * (a + b) * l;
+        len += l;
+    }
+    if len > 0.0 { sum / len } else { pts[0] }
+}
+
+/// ±1: the sign that makes ∂p/∂s × ∂p/∂θ point out of the shell, judged on
+/// the lip, where the loop is largest: outward normals point away from the
+/// loop's centroid.
+pub fn outward_sign(surface: &dyn Surface) -> f64 {
+    let (s0, s1) = surface.s_range();
+    let t1 = surface.theta_range().1;
+    let n = ORIENTATION_SAMPLES;
+    let pts: Vec<_> = (0..n)
+        .map(|k| surface.eval(s0 + (s1 - s0) * k as f64 / (n - 1) as f64, t1))
+        .collect();
+    let c = pts.iter().map(|e| e.p).sum::<DVec3>() / n as f64;
+    let score: f64 = pts.iter().map(|e| (e.p - c).dot(e.normal())).sum();
+    if score < 0.0 { -1.0 } else { 1.0 }
+}

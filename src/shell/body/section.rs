@@ -1,0 +1,316 @@
+//! The exact cross-section of the solid at one θ: the outer loop (the
+//! aperture, closed by its chord when open) and the inner loop (the exact
+//! inward offset of the base loop, with the arc's and the chord's offsets
+//! trimmed where they cross, found by root-finding).
+
+use super::ShellBody;
+use crate::shell::surface::Surface;
+use glam::DVec3;
+
+/// Samples of the base loop for its plane (Newell's normal; exact for the
+/// planar apertures of every model, and a stable mean plane otherwise).
+const PLANE_SAMPLES: usize = 32;
+/// Steps from a corner to mid-arc when bracketing the trim crossing.
+const TRIM_BRACKET_STEPS: usize = 64;
+/// Bisection steps refining a bracketed crossing (2⁻⁶⁰ of the bracket).
+const TRIM_BISECTIONS: usize = 60;
+
+/// The straight chord closing an open aperture, from the s-end point `a`
+/// (λ = 0) to the s-start point `b` (λ = 1), with its outward normal in
+/// the aperture's plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chord {
+    pub a: DVec3,
+    pub b: DVec3,
+    /// Outward unit normal, in the aperture plane, away from the arc.
+    pub normal: DVec3,
+}
+
+impl Chord {
+    pub fn point(&self, lambda: f64) -> DVec3 {
+        self.a + lambda * (self.b - self.a)
+    }
+
+    /// λ of the point of the chord's line nearest to `x`.
+    pub fn lambda_of(&self, x: DVec3) -> f64 {
+        let d = self.b - self.a;
+        (x - self.a).dot(d) / d.length_squared()
+    }
+}
+
+/// Where the inner arc ends at one corner of an open aperture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trim {
+    /// The arc parameter where the arc's offset meets the chord's offset
+    /// (the corner's own s at a reflex corner).
+    pub s: f64,
+    /// The inner loop's corner point: on the chord's offset line, in the
+    /// aperture plane (at a reflex corner: the middle of the round join).
+    pub point: DVec3,
+    /// Where the inner chord ends, in λ along the base chord.
+    pub lambda: f64,
+    /// The loop turns outward at this corner: the offsets part instead of
+    /// crossing, and nothing is trimmed.
+    pub reflex: bool,
+}
+
+/// The inner loop at θ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InnerSection {
+    /// The base loop's chord (open apertures).
+    pub chord: Option<Chord>,
+    /// [at the s-start corner, at the s-end corner] (open apertures).
+    pub trims: Option<[Trim; 2]>,
+}
+
+/// Why an inner loop cannot be formed at some θ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoInnerLoop {
+    /// The arc's offset never meets the chord's before mid-arc: the wall
+    /// is thicker than this part of the aperture.
+    Untrimmed,
+    /// The trims at the two corners pass each other along the chord.
+    ChordConsumed,
+}
+
+/// The section of the solid at one θ. Points are in model millimetres
+/// (before the body's placement).
+#[derive(Debug, Clone, Copy)]
+pub struct Section<'a> {
+    pub(super) body: &'a ShellBody,
+    pub theta: f64,
+    /// The outer loop's chord (open apertures).
+    pub chord: Option<Chord>,
+    /// Unit normal of the aperture plane, oriented so the loop (arc, then
+    /// chord) runs counter-clockwise about it.
+    pub plane_normal: DVec3,
+    /// The inner loop, when this θ lies in the cavity.
+    pub inner: Option<InnerSection>,
+}
+
+impl<'a> Section<'a> {
+    /// The section at θ; `with_inner` asks for the inner loop too (it is
+    /// `None` in the result when it cannot be formed).
+    pub(super) fn new(body: &'a ShellBody, theta: f64, with_inner: bool) -> Section<'a> {
+        let plane_normal = loop_plane_normal(body.base(), theta);
+        let chord = (!body.closed()).then(|| chord_of(body.outer(), theta, plane_normal));
+        let inner = if with_inner {
+            inner_section(body, theta, plane_normal).ok()
+        } else {
+            None
+        };
+        Section {
+            body,
+            theta,
+            chord,
+            plane_normal,
+            inner,
+        }
+    }
+
+    /// The outer loop's point at arc parameter s, with its outward normal.
+    pub fn outer_arc(&self, s: f64) -> (DVec3, DVec3) {
+        let e = self.body.outer().eval(s, self.theta);
+        (e.p, self.body.sigma() * e.normal())
+    }
+
+    /// The outer chord's point at λ, with the chord's outward normal.
+    pub fn outer_chord(&self, lambda: f64) -> Option<(DVec3, DVec3)> {
+        self.chord.map(|c| (c.point(lambda), c.normal))
+    }
+
+    /// The normal reported at a corner: the mean of the arc's and the
+    /// chord's (the surface has a crease there).
+    pub fn corner_normal(&self, s: f64) -> DVec3 {
+        let (_, n_arc) = self.outer_arc(s);
+        match self.chord {
+            Some(c) => (n_arc + c.normal).normalize_or_zero(),
+            None => n_arc,
+        }
+    }
+
+    /// The exact inward offset of the base at s, with the normal that faces
+    /// the cavity.
+    fn arc_offset(&self, s: f64) -> (DVec3, DVec3) {
+        let e = self.body.base().eval(s, self.theta);
+        let n = self.body.sigma() * e.normal();
+        (e.p - self.body.thickness_mm() * n, -n)
+    }
+
+    /// The inner loop's point at arc parameter s and the normal facing the
+    /// cavity: the offset of the base, or the corner point where s lies
+    /// past a trim.
+    pub fn inner_arc(&self, s: f64) -> Option<(DVec3, DVec3)> {
+        let inner = self.inner.as_ref()?;
+        if let (Some([lo, hi]), Some(c)) = (inner.trims, inner.chord) {
+            let corner = |t: &Trim, s_corner: f64| {
+                let n_arc = self.arc_offset(s_corner).1;
+                (t.point, (n_arc - c.normal).normalize_or_zero())
+            };
+            let (s0, s1) = self.body.outer().s_range();
+            if s <= lo.s {
+                return Some(corner(&lo, s0));
+            }
+            if s >= hi.s {
+                return Some(corner(&hi, s1));
+            }
+        }
+        Some(self.arc_offset(s))
+    }
+
+    /// The inner chord's point at λ (the outer chord's parameter), held at
+    /// the trims, with the normal facing the cavity.
+    pub fn inner_chord(&self, lambda: f64) -> Option<(DVec3, DVec3)> {
+        let inner = self.inner.as_ref()?;
+        let (c, [lo, hi]) = (inner.chord?, inner.trims?);
+        let l = lambda.clamp(hi.lambda, lo.lambda);
+        let t = self.body.thickness_mm();
+        Some((c.point(l) - t * c.normal, -c.normal))
+    }
+
+    /// Whether arc parameter s lies past a trim (its inner point is the
+    /// corner's), and which corner: 0 at the s-start, 1 at the s-end.
+    pub fn arc_trimmed_to(&self, s: f64) -> Option<usize> {
+        let [lo, hi] = self.inner.as_ref()?.trims?;
+        if s <= lo.s && !lo.reflex {
+            Some(0)
+        } else if s >= hi.s && !hi.reflex {
+            Some(1)
+        } else {
+            None
+        }
+    }
+
+    /// Whether chord parameter λ lies past a trim, and which corner.
+    pub fn chord_trimmed_to(&self, lambda: f64) -> Option<usize> {
+        let [lo, hi] = self.inner.as_ref()?.trims?;
+        if lambda >= lo.lambda {
+            Some(0)
+        } else if lambda <= hi.lambda {
+            Some(1)
+        } else {
+            None
+        }
+    }
+}
+
+/// Newell's normal of the base loop at θ (arc samples, closed by the
+/// chord or the wrap).
+pub(super) fn loop_plane_normal(base: &dyn Surface, theta: f64) -> DVec3 {
+    let (s0, s1) = base.s_range();
+    let closed = base.s_closed();
+    let n = PLANE_SAMPLES;
+    let denom = if closed { n } else { n - 1 } as f64;
+    let pts: Vec<DVec3> = (0..n)
+        .map(|k| base.point(s0 + (s1 - s0) * k as f64 / denom, theta))
+        .collect();
+    let c = pts.iter().copied().sum::<DVec3>() / n as f64;
+    (0..n)
+        .map(|i| (pts[i] - c).cross(pts[(i + 1) % n] - c))
+        .sum::<DVec3>()
+        .normalize_or_zero()
+}
+
+/// The chord of `surface`'s open aperture at θ.
+fn chord_of(surface: &dyn Surface, theta: f64, plane_normal: DVec3) -> Chord {
+    let (s0, s1) = surface.s_range();
+    let (a, b) = (surface.point(s1, theta), surface.point(s0, theta));
+    let mut normal = plane_normal.cross(b - a).normalize_or_zero();
+    let mid_arc = surface.point(0.5 * (s0 + s1), theta);
+    if normal.dot(mid_arc - 0.5 * (a + b)) > 0.0 {
+        normal = -normal;
+    }
+    Chord { a, b, normal }
+}
+
+/// The inner loop at θ: for a closed aperture the plain offset; for an
+/// open one, the base chord and the trims at both corners.
+pub(super) fn inner_section(
+    body: &ShellBody,
+    theta: f64,
+    plane_normal: DVec3,
+) -> Result<InnerSection, NoInnerLoop> {
+    if body.closed() {
+        return Ok(InnerSection {
+            chord: None,
+            trims: None,
+        });
+    }
+    let base = body.base();
+    let chord = chord_of(base, theta, plane_normal);
+    let t = body.thickness_mm();
+    let sigma = body.sigma();
+    let (s0, s1) = base.s_range();
+    let offset = |s: f64| {
+        let e = base.eval(s, theta);
+        e.p - t * sigma * e.normal()
+    };
+    // > 0: the arc's offset lies inside the chord's wall (between the chord
+    // and its offset line); the trim is where this reaches 0. Measured
+    // along the chord's in-plane normal, so the offset's small step out of
+    // the plane (normals tilt along growth) does not count.
+    let past = |s: f64| (offset(s) - chord.a).dot(chord.normal) + t;
+    // The loop (arc s0 → s1, then the chord back) runs counter-clockwise
+    // about Newell's normal: a convex corner turns left.
+    let turn = |t_in: DVec3, t_out: DVec3| t_in.cross(t_out).dot(plane_normal);
+    let chord_dir = chord.b - chord.a;
+    let s_mid = 0.5 * (s0 + s1);
+    let trim_at = |corner: usize| -> Result<Trim, NoInnerLoop> {
+        let (s_c, tangent) = if corner == 0 {
+            (s0, base.eval(s0, theta).ds)
+        } else {
+            (s1, base.eval(s1, theta).ds)
+        };
+        let (t_in, t_out) = if corner == 0 {
+            (chord_dir, tangent)
+        } else {
+            (tangent, chord_dir)
+        };
+        if turn(t_in, t_out) < 0.0 {
+            let e = base.eval(s_c, theta);
+            let n_arc = sigma * e.normal();
+            let point = e.p - t * (n_arc + chord.normal).normalize_or_zero();
+            return Ok(Trim {
+                s: s_c,
+                point,
+                lambda: if corner == 0 { 1.0 } else { 0.0 },
+                reflex: true,
+            });
+        }
+        let at = |k: usize| s_c + (s_mid - s_c) * k as f64 / TRIM_BRACKET_STEPS as f64;
+        let k = (1..=TRIM_BRACKET_STEPS)
+            .find(|&k| past(at(k)) <= 0.0)
+            .ok_or(NoInnerLoop::Untrimmed)?;
+        // Bracket [inside the chord's wall, past it].
+        let (mut inside, mut outside) = (at(k - 1), at(k));
+        for _ in 0..TRIM_BISECTIONS {
+            let mid = 0.5 * (inside + outside);
+            if past(mid) > 0.0 {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        let s = 0.5 * (inside + outside);
+        // Onto the chord's offset line, in the plane.
+        let q = offset(s);
+        let off_plane = (q - chord.a).dot(plane_normal);
+        let mut point = q - off_plane * plane_normal;
+        // Exactly on the line: remove what rounding left along the normal.
+        point -= ((point - chord.a).dot(chord.normal) + t) * chord.normal;
+        Ok(Trim {
+            s,
+            point,
+            lambda: chord.lambda_of(point),
+            reflex: false,
+        })
+    };
+    let trims = [trim_at(0)?, trim_at(1)?];
+    if trims[1].lambda >= trims[0].lambda || trims[0].s >= trims[1].s {
+        return Err(NoInnerLoop::ChordConsumed);
+    }
+    Ok(InnerSection {
+        chord: Some(chord),
+        trims: Some(trims),
+    })
+}

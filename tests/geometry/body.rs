@@ -1,0 +1,228 @@
+//! The mesh is the body: every vertex re-evaluates, through the public
+//! surfaces and an independent re-derivation of the solid's definition
+//! (`volume::Loops`), to where the mesher put it; the body's own sections
+//! agree with the mesh loops; edges keep within the chord tolerance.
+
+use crate::{TEST_TOL_MM, presets, volume};
+use glam::DVec3;
+use shellprint::mesh::{Sheet, VertexParam};
+use shellprint::shell::surface::Surface;
+use std::collections::HashMap;
+
+/// Positions agree to this, mm.
+const SAME_POINT_MM: f64 = 1e-9;
+
+/// The independent definition of the solid for one preset.
+struct Reference {
+    outer: Box<dyn Surface>,
+    base: Box<dyn Surface>,
+    sigma: f64,
+    t: f64,
+}
+
+impl Reference {
+    fn loops(&self) -> volume::Loops<'_> {
+        volume::Loops {
+            outer: self.outer.as_ref(),
+            base: self.base.as_ref(),
+            sigma: self.sigma,
+            t: self.t,
+            closed: self.outer.s_closed(),
+        }
+    }
+
+    /// Where a vertex with these parameters lies, by the definition.
+    fn point(&self, v: &VertexParam) -> Option<DVec3> {
+        let (s0, s1) = self.outer.s_range();
+        let l = self.loops();
+        match v.sheet {
+            Sheet::Outer => Some(self.outer.point(v.s, v.theta)),
+            Sheet::Inner => {
+                let e = self.base.eval(v.s, v.theta);
+                Some(e.p - self.t * self.sigma * e.ds.cross(e.dtheta).normalize())
+            }
+            Sheet::OuterChord => {
+                let (a, b) = (self.outer.point(s1, v.theta), self.outer.point(s0, v.theta));
+                Some(a + v.s * (b - a))
+            }
+            Sheet::InnerChord => Some(l.chord_offset_at(v.theta)(v.s)),
+            // Cap centres and reflex joins: checked against the body below.
+            _ => None,
+        }
+    }
+}
+
+#[test]
+fn every_vertex_lies_where_the_definition_puts_it() {
+    for (name, spec, solid) in presets() {
+        let surfaces = spec.surfaces().unwrap();
+        let r = Reference {
+            sigma: volume::orientation(surfaces.base.as_ref()),
+            outer: surfaces.outer,
+            base: surfaces.base,
+            t: solid.thickness_mm(),
+        };
+        let params = solid.mesh.attributes.params.as_ref().unwrap();
+        assert_eq!(params.len(), solid.mesh.positions.len(), "{name}");
+        let placement = solid.placement();
+        let (mut checked, mut worst) = (0usize, 0.0f64);
+        let mut chords = HashMap::new();
+        for (v, &p) in params.iter().zip(&solid.mesh.positions) {
+            let q = match v.sheet {
+                // The reference chord offset, once per row.
+                Sheet::InnerChord => Some(
+                    *chords
+                        .entry((v.theta.to_bits(), v.s.to_bits()))
+                        .or_insert_with(|| r.point(v).unwrap()),
+                ),
+                _ => r.point(v),
+            };
+            if let Some(q) = q {
+                let d = (q + placement).distance(p);
+                worst = worst.max(d);
+                assert!(
+                    d <= SAME_POINT_MM,
+                    "{name}: {v:?} is {d} mm from its definition"
+                );
+                checked += 1;
+            }
+        }
+        assert!(
+            checked + 4 >= params.len() * 9 / 10,
+            "{name}: only {checked} of {} vertices checked",
+            params.len()
+        );
+        eprintln!("{name}: {checked} vertices re-evaluated, worst {worst:.2e} mm");
+    }
+}
+
+#[test]
+fn trims_are_where_the_arc_offset_meets_the_chord_offset() {
+    for (name, spec, solid) in presets() {
+        let Some(cavity) = solid.cavity() else {
+            continue;
+        };
+        if solid.body.closed() {
+            continue;
+        }
+        let surfaces = spec.surfaces().unwrap();
+        let r = Reference {
+            sigma: volume::orientation(surfaces.base.as_ref()),
+            outer: surfaces.outer,
+            base: surfaces.base,
+            t: solid.thickness_mm(),
+        };
+        let (_, t1) = solid.body.theta_range();
+        for k in 0..=8 {
+            let theta = cavity.theta_start + (t1 - cavity.theta_start) * k as f64 / 8.0;
+            let ((s_end, l_end), (s_start, l_start)) = r.loops().trim(theta);
+            let sec = solid.body.section(theta);
+            let [lo, hi] = sec.inner.unwrap().trims.unwrap();
+            let range = {
+                let (s0, s1) = r.outer.s_range();
+                s1 - s0
+            };
+            assert!(
+                (lo.s - s_start).abs() <= 1e-9 * range,
+                "{name} θ {theta}: s {} vs {s_start}",
+                lo.s
+            );
+            assert!(
+                (hi.s - s_end).abs() <= 1e-9 * range,
+                "{name} θ {theta}: s {} vs {s_end}",
+                hi.s
+            );
+            assert!(
+                (lo.lambda - l_start).abs() <= 1e-8,
+                "{name} θ {theta}: λ {} vs {l_start}",
+                lo.lambda
+            );
+            assert!(
+                (hi.lambda - l_end).abs() <= 1e-8,
+                "{name} θ {theta}: λ {} vs {l_end}",
+                hi.lambda
+            );
+        }
+    }
+}
+
+#[test]
+fn the_body_section_at_each_row_is_the_mesh_loop_there() {
+    for (name, _spec, solid) in presets() {
+        let params = solid.mesh.attributes.params.as_ref().unwrap();
+        let placement = solid.placement();
+        // One section per row (vertices of a row share its θ exactly).
+        let mut rows: HashMap<u64, Vec<usize>> = HashMap::new();
+        for (k, v) in params.iter().enumerate() {
+            rows.entry(v.theta.to_bits()).or_default().push(k);
+        }
+        let mut checked = 0;
+        for (theta_bits, members) in rows {
+            let sec = solid.body.section(f64::from_bits(theta_bits));
+            for k in members {
+                let (v, p) = (&params[k], solid.mesh.positions[k]);
+                let q = match v.sheet {
+                    Sheet::Outer => sec.outer_arc(v.s).0,
+                    Sheet::OuterChord => sec.outer_chord(v.s).unwrap().0,
+                    Sheet::Inner | Sheet::InnerJoint => sec.inner_arc(v.s).unwrap().0,
+                    Sheet::InnerChord => sec.inner_chord(v.s).unwrap().0,
+                    Sheet::ApexCap | Sheet::LipCap => solid.body.cap_centre(v.theta, false),
+                    Sheet::InnerCap => solid.body.cap_centre(v.theta, true),
+                    Sheet::Derived => continue,
+                };
+                let d = (q + placement).distance(p);
+                assert!(
+                    d <= SAME_POINT_MM,
+                    "{name}: {v:?} is {d} mm from the body's section"
+                );
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, params.len(), "{name}");
+    }
+}
+
+#[test]
+fn every_outer_edge_keeps_within_the_chord_tolerance() {
+    for (name, spec, solid) in presets() {
+        let tol = spec.mesh.chord_tol_mm.max(TEST_TOL_MM);
+        let surfaces = spec.surfaces().unwrap();
+        let outer = surfaces.outer.as_ref();
+        let (s0, s1) = outer.s_range();
+        let period = if outer.s_closed() {
+            s1 - s0
+        } else {
+            f64::INFINITY
+        };
+        let params = solid.mesh.attributes.params.as_ref().unwrap();
+        let pos = &solid.mesh.positions;
+        let placement = solid.placement();
+        let (mut worst, mut edges) = (0.0f64, 0usize);
+        for t in &solid.mesh.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+                if a > b {
+                    continue; // each edge once (both triangles list it)
+                }
+                let (pa, pb) = (&params[a], &params[b]);
+                if pa.sheet != Sheet::Outer || pb.sheet != Sheet::Outer {
+                    continue;
+                }
+                // Across the wrap of a closed aperture, s continues.
+                let mut sb = pb.s;
+                if (sb - pa.s).abs() > 0.5 * period {
+                    sb += if sb < pa.s { period } else { -period };
+                }
+                let mid = outer.point(0.5 * (pa.s + sb), 0.5 * (pa.theta + pb.theta)) + placement;
+                let d = (0.5 * (pos[a] + pos[b])).distance(mid);
+                worst = worst.max(d);
+                edges += 1;
+            }
+        }
+        eprintln!("{name}: {edges} outer edges, worst midpoint {worst:.5} mm (tolerance {tol} mm)");
+        assert!(
+            worst <= tol,
+            "{name}: an edge's midpoint is {worst} mm from the surface (tolerance {tol})"
+        );
+    }
+}
