@@ -959,6 +959,9 @@ impl Surface for Tube {
             dtheta: g * (self.b * q + dq),
         }
     }
+    fn eval2(&self, s: f64, theta: f64) -> shellprint::shell::surface::SurfaceJet {
+        shellprint::shell::surface::jet_by_differences(self, s, theta)
+    }
     fn s_range(&self) -> (f64, f64) {
         (0.0, std::f64::consts::TAU)
     }

@@ -9,6 +9,7 @@ pub mod body;
 pub mod models;
 pub mod overlap;
 pub mod presets;
+pub mod relief;
 pub mod spec;
 pub mod surface;
 

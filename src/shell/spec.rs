@@ -4,15 +4,18 @@
 use crate::error::{Error, Result};
 use crate::shell::models::aperture::SplineAperture;
 use crate::shell::models::cortie::{Cortie, CortieAngles};
-use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Nodules, Transformed};
+use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed};
+use crate::shell::models::nodules::{Nodules, TorusRidges};
 use crate::shell::models::raup::Raup;
 use crate::shell::models::torus::ModifiedTorus;
-use crate::shell::surface::{Scaled, Surface};
+use crate::shell::relief::{Displaced, Grown, HeightSource};
+use crate::shell::surface::{Scaled, Surface, outward_sign};
 use crate::tolerances::DEFAULT_CHORD_TOL_MM;
 use glam::DVec3;
 use serde::Deserialize;
 use std::f64::consts::TAU;
 use std::path::Path;
+use std::sync::Arc;
 
 /// Largest shell we agree to build, in mm (no printer is bigger).
 pub const MAX_SIZE_MM: f64 = 2000.0;
@@ -95,15 +98,18 @@ pub struct CortieSpec {
     pub nodules: Option<NoduleSpec>,
 }
 
-/// Cortie's nodules L, P, W1, W2, N.
+/// Cortie's nodules L, P, W1, W2, N: relief along the outward normal of
+/// the shell, growing with it.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct NoduleSpec {
-    /// L, in model units (like a, b).
+    /// L, in model units (like a, b) at θ = 0; it grows with the aperture.
     pub height: f64,
-    /// P, degrees along the aperture.
+    /// P, degrees along the aperture: the ellipse's polar angle s, or, on a
+    /// custom aperture, the share of the curve from its first point (the
+    /// whole curve spans 360°).
     pub position_deg: f64,
-    /// W1, degrees along the aperture.
+    /// W1, degrees along the aperture (as P).
     pub width_s_deg: f64,
     /// W2, degrees along growth.
     pub width_theta_deg: f64,
@@ -220,7 +226,8 @@ pub struct SpecOverrides {
 
 /// The analytic surfaces of a spec, in millimetres.
 pub struct ShellSurfaces {
-    /// The outer wall, with relief (nodules).
+    /// The outer wall: `base` displaced along its outward normal by the
+    /// relief (nodules, ridges); `base` itself when there is none.
     pub outer: Box<dyn Surface>,
     /// The same shell without relief: the inner wall is offset from it.
     pub base: Box<dyn Surface>,
@@ -308,11 +315,14 @@ impl ShellSpec {
         Ok(())
     }
 
-    /// The analytic surfaces, scaled so the longest side is `size_mm`.
+    /// The analytic surfaces, scaled so the longest side of the outer wall
+    /// is `size_mm`.
     pub fn surfaces(&self) -> Result<ShellSurfaces> {
-        let outer = self.model_surface(true)?;
-        let base = self.model_surface(false)?;
-        let extent = model_extent(outer.as_ref());
+        let model: Arc<dyn Surface> = Arc::from(self.model_surface()?);
+        let outward = outward_sign(model.as_ref());
+        // Displacing along unit normals commutes with scaling: the outer
+        // wall in model units has the extent the scale is chosen from.
+        let extent = model_extent(self.outer_surface(model.clone(), 1.0, outward).as_ref());
         if !(extent.is_finite() && extent > 0.0) {
             return Err(Error::spec(
                 "model",
@@ -320,19 +330,72 @@ impl ShellSpec {
             ));
         }
         let scale = self.size_mm / extent;
+        let base: Arc<dyn Surface> = Arc::new(Scaled {
+            inner: model,
+            factor: scale,
+        });
         Ok(ShellSurfaces {
-            outer: Box::new(Scaled {
-                inner: outer,
-                factor: scale,
-            }),
-            base: Box::new(Scaled {
-                inner: base,
-                factor: scale,
-            }),
+            outer: self.outer_surface(base.clone(), scale, outward),
+            base: Box::new(base),
         })
     }
 
-    fn model_surface(&self, with_relief: bool) -> Result<Box<dyn Surface>> {
+    /// `base` with the spec's relief, `scale_mm` millimetres per model unit.
+    fn outer_surface(
+        &self,
+        base: Arc<dyn Surface>,
+        scale_mm: f64,
+        outward: f64,
+    ) -> Box<dyn Surface> {
+        match self.relief_shape(base.as_ref()) {
+            None => Box::new(base),
+            Some(shape) => {
+                let height: Box<dyn HeightSource> = Box::new(Grown {
+                    shape,
+                    scale_mm,
+                    growth: base.clone(),
+                });
+                Box::new(Displaced::new(base, height, outward))
+            }
+        }
+    }
+
+    /// The relief in model units, as it would be at θ = 0 (it grows with
+    /// the shell), or None.
+    fn relief_shape(&self, base: &dyn Surface) -> Option<Box<dyn HeightSource>> {
+        match &self.model {
+            ModelSpec::Cortie(c) => {
+                let n = c.nodules.as_ref().filter(|n| n.height != 0.0)?;
+                let (s0, s1) = base.s_range();
+                // On the ellipse s is the polar angle; a custom curve's
+                // parameter range spans 360° of the nodules' position.
+                let s_scale = if self.aperture.is_some() {
+                    TAU / (s1 - s0)
+                } else {
+                    1.0
+                };
+                Some(Box::new(Nodules {
+                    height: n.height,
+                    position: n.position_deg.to_radians(),
+                    width_s: n.width_s_deg.to_radians(),
+                    width_theta: n.width_theta_deg.to_radians(),
+                    count: n.per_turn,
+                    s_scale,
+                    s_period: base.s_closed().then_some(TAU),
+                }))
+            }
+            ModelSpec::Torus(t) if t.ridge_amplitude > 0.0 => Some(Box::new(TorusRidges {
+                amplitude: t.ridge_amplitude,
+                frequency: t.ridge_frequency,
+                // Ridges that would reach the axis fade out before it.
+                fade_at_axis: t.c < t.a + t.ridge_amplitude,
+            })),
+            _ => None,
+        }
+    }
+
+    /// The model surface without relief, in model units.
+    fn model_surface(&self) -> Result<Box<dyn Surface>> {
         let hand = self.handedness.sign();
         let custom = self.aperture.as_ref().map(|a| a.curve()).transpose()?;
         Ok(match &self.model {
@@ -349,13 +412,6 @@ impl ShellSpec {
                         b: c.b,
                         phi: c.phi_deg.to_radians(),
                         s_range: (c.s_deg[0].to_radians(), c.s_deg[1].to_radians()),
-                        nodules: c.nodules.as_ref().filter(|_| with_relief).map(|n| Nodules {
-                            height: n.height,
-                            position: n.position_deg.to_radians(),
-                            width_s: n.width_s_deg.to_radians(),
-                            width_theta: n.width_theta_deg.to_radians(),
-                            count: n.per_turn,
-                        }),
                     }),
                 };
                 Box::new(Cortie {
@@ -393,8 +449,6 @@ impl ShellSpec {
                 n: t.n,
                 h: t.h,
                 power: t.power,
-                ridge_amplitude: if with_relief { t.ridge_amplitude } else { 0.0 },
-                ridge_frequency: t.ridge_frequency,
                 handedness: hand,
                 theta_range: turns(t.theta_turns),
             }),

@@ -1,7 +1,9 @@
 //! Geometry core: shell models, solids, presets, STL, the `generate` command.
 
 mod cli;
+mod derivatives;
 mod models;
+mod relief;
 mod volume;
 
 use shellprint::mesh::build::{Solid, build_solid};

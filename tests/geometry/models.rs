@@ -3,15 +3,16 @@
 use glam::DVec3;
 use proptest::prelude::*;
 use shellprint::shell::models::curve::Circle;
-use shellprint::shell::models::curve::Nodules;
+use shellprint::shell::models::nodules::Nodules;
 use shellprint::shell::models::raup::Raup;
 use shellprint::shell::presets::shell_preset;
+use shellprint::shell::relief::HeightSource;
 use shellprint::shell::spec::ShellSpec;
 use shellprint::shell::surface::Surface;
 use std::f64::consts::TAU;
 
 /// Analytic ∂p/∂s and ∂p/∂θ agree with central differences.
-fn assert_derivatives(name: &str, surface: &dyn Surface) {
+pub fn assert_derivatives(name: &str, surface: &dyn Surface) {
     let (s0, s1) = surface.s_range();
     let (t0, t1) = surface.theta_range();
     let h = 1e-6;
@@ -137,12 +138,14 @@ fn nodules_repeat_n_times_per_turn() {
             width_s: 1.0,
             width_theta: 0.2,
             count,
+            s_scale: 1.0,
+            s_period: None,
         };
         let samples = 20_000;
         let h: Vec<f64> = (0..samples)
             .map(|i| {
-                n.eval(0.0, TAU * (0.5 / count + 3.0 * i as f64 / samples as f64))
-                    .0
+                n.height(0.0, TAU * (0.5 / count + 3.0 * i as f64 / samples as f64))
+                    .h
             })
             .collect();
         let peaks = (1..samples - 1)
@@ -160,7 +163,7 @@ fn nodules_repeat_n_times_per_turn() {
         }
         // Period 2π/N exactly.
         for t in [0.1, 1.3, 4.0] {
-            let (a, b) = (n.eval(0.2, t).0, n.eval(0.2, t + TAU / count).0);
+            let (a, b) = (n.height(0.2, t).h, n.height(0.2, t + TAU / count).h);
             assert!((a - b).abs() < 1e-12, "N = {count}: {a} vs {b}");
         }
     }

@@ -2,7 +2,7 @@
 //! string traced from a photo, smoothed into a uniform cubic B-spline
 //! (periodic when the curve is closed).
 
-use super::curve::{CurvePoint, GeneratingCurve};
+use super::curve::{CurveJet, GeneratingCurve};
 use crate::error::{Error, Result};
 use std::f64::consts::TAU;
 
@@ -195,12 +195,13 @@ fn kind(closed: bool) -> &'static str {
 }
 
 impl GeneratingCurve for SplineAperture {
-    fn eval(&self, s: f64, _theta: f64) -> CurvePoint {
+    fn eval2(&self, s: f64, _theta: f64) -> CurveJet {
         let (spans, du_ds) = self.spans();
         let u = ((s - self.s_range().0) * du_ds).clamp(0.0, spans);
         let k = (u.floor() as isize).min(spans as isize - 1);
         let t = u - k as f64;
-        // Uniform cubic B-spline basis and its derivative.
+        // Uniform cubic B-spline basis and its first two derivatives (the
+        // second is piecewise linear, continuous across knots).
         let (t2, t3) = (t * t, t * t * t);
         let w = [
             (1.0 - t).powi(3) / 6.0,
@@ -214,13 +215,17 @@ impl GeneratingCurve for SplineAperture {
             (-3.0 * t2 + 2.0 * t + 1.0) / 2.0,
             t2 / 2.0,
         ];
-        let mut c = CurvePoint::default();
+        let ddw = [1.0 - t, 3.0 * t - 2.0, 1.0 - 3.0 * t, t];
+        let du2 = du_ds * du_ds;
+        let mut c = CurveJet::default();
         for i in 0..4 {
             let p = self.control_point(k - 1 + i as isize);
             c.x += w[i] * p[0];
             c.y += w[i] * p[1];
             c.dx_ds += dw[i] * p[0] * du_ds;
             c.dy_ds += dw[i] * p[1] * du_ds;
+            c.dx_dss += ddw[i] * p[0] * du2;
+            c.dy_dss += ddw[i] * p[1] * du2;
         }
         c
     }

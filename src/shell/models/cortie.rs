@@ -1,8 +1,8 @@
 //! Cortie's general shell model as written by Picado (eq. 13 of the seed
 //! 000_010e8915e0ba794d.txt), with any generating curve.
 
-use super::curve::GeneratingCurve;
-use crate::shell::surface::{Surface, SurfacePoint};
+use super::curve::{CurvePoint, GeneratingCurve};
+use crate::shell::surface::{Growth, Surface, SurfaceJet, SurfacePoint};
 use glam::DVec3;
 
 /// Angles of the coiling, in radians.
@@ -31,23 +31,63 @@ pub struct Cortie<C> {
     pub curve: C,
 }
 
-impl<C: GeneratingCurve> Surface for Cortie<C> {
-    fn eval(&self, s: f64, theta: f64) -> SurfacePoint {
+/// The θ-dependent constants of one evaluation.
+struct Frame {
+    cot: f64,
+    e: f64,
+    st: f64,
+    ct: f64,
+    sto: f64,
+    cto: f64,
+    sb: f64,
+    cb: f64,
+    sm: f64,
+    cm: f64,
+}
+
+impl<C> Cortie<C> {
+    fn frame(&self, theta: f64) -> Frame {
         let CortieAngles {
             alpha,
             beta,
             mu,
             omega,
         } = self.angles;
-        let c = self.curve.eval(s, theta);
         let cot = alpha.cos() / alpha.sin();
-        let e = (theta * cot).exp();
         let (st, ct) = theta.sin_cos();
         let (sto, cto) = (theta + omega).sin_cos();
         let (sb, cb) = beta.sin_cos();
         let (sm, cm) = mu.sin_cos();
-        let a = self.distance;
+        Frame {
+            cot,
+            e: (theta * cot).exp(),
+            st,
+            ct,
+            sto,
+            cto,
+            sb,
+            cb,
+            sm,
+            cm,
+        }
+    }
 
+    /// The bracket P0 of x, y, z (before the growth factor, handedness
+    /// applied) and its first derivatives ∂P0/∂s, ∂P0/∂θ.
+    fn local(&self, c: &CurvePoint, f: &Frame) -> [DVec3; 3] {
+        let Frame {
+            st,
+            ct,
+            sto,
+            cto,
+            sb,
+            cb,
+            sm,
+            cm,
+            ..
+        } = *f;
+        let a = self.distance;
+        let d = self.handedness;
         let x0 = a * sb * ct + c.x * cto - sm * c.y * st;
         let y0 = -a * sb * st - c.x * sto - sm * c.y * ct;
         let z0 = -a * cb + c.y * cm;
@@ -61,12 +101,77 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
         let y0_t =
             -a * sb * ct - c.dx_dtheta * sto - c.x * cto - sm * (c.dy_dtheta * ct - c.y * st);
         let z0_t = c.dy_dtheta * cm;
+        [
+            DVec3::new(d * x0, y0, z0),
+            DVec3::new(d * x0_s, y0_s, z0_s),
+            DVec3::new(d * x0_t, y0_t, z0_t),
+        ]
+    }
+}
 
+/// p = P0·e, so ∂s = P0_s·e and ∂θ = (P0_θ + cot α·P0)·e.
+fn first_order(local: &[DVec3; 3], f: &Frame) -> SurfacePoint {
+    let [p0, p0_s, p0_t] = *local;
+    SurfacePoint {
+        p: p0 * f.e,
+        ds: p0_s * f.e,
+        dtheta: (p0_t + f.cot * p0) * f.e,
+    }
+}
+
+impl<C: GeneratingCurve> Surface for Cortie<C> {
+    fn eval(&self, s: f64, theta: f64) -> SurfacePoint {
+        let f = self.frame(theta);
+        let c = self.curve.eval(s, theta);
+        first_order(&self.local(&c, &f), &f)
+    }
+    fn eval2(&self, s: f64, theta: f64) -> SurfaceJet {
+        let f = self.frame(theta);
+        let c = self.curve.eval2(s, theta);
+        let local = self.local(&c.first(), &f);
+        let first = first_order(&local, &f);
+        let Frame {
+            cot,
+            e,
+            st,
+            ct,
+            sto,
+            cto,
+            sb,
+            sm,
+            cm,
+            ..
+        } = f;
+        let a = self.distance;
         let d = self.handedness;
-        SurfacePoint {
-            p: DVec3::new(d * x0, y0, z0) * e,
-            ds: DVec3::new(d * x0_s, y0_s, z0_s) * e,
-            dtheta: DVec3::new(d * (x0_t + cot * x0), y0_t + cot * y0, z0_t + cot * z0) * e,
+
+        let x0_ss = c.dx_dss * cto - sm * c.dy_dss * st;
+        let y0_ss = -c.dx_dss * sto - sm * c.dy_dss * ct;
+        let z0_ss = c.dy_dss * cm;
+
+        let x0_st = c.dx_dstheta * cto - c.dx_ds * sto - sm * (c.dy_dstheta * st + c.dy_ds * ct);
+        let y0_st = -c.dx_dstheta * sto - c.dx_ds * cto - sm * (c.dy_dstheta * ct - c.dy_ds * st);
+        let z0_st = c.dy_dstheta * cm;
+
+        let x0_tt = -a * sb * ct + c.dx_dthetatheta * cto
+            - 2.0 * c.dx_dtheta * sto
+            - c.x * cto
+            - sm * (c.dy_dthetatheta * st + 2.0 * c.dy_dtheta * ct - c.y * st);
+        let y0_tt = a * sb * st - c.dx_dthetatheta * sto - 2.0 * c.dx_dtheta * cto + c.x * sto
+            - sm * (c.dy_dthetatheta * ct - 2.0 * c.dy_dtheta * st - c.y * ct);
+        let z0_tt = c.dy_dthetatheta * cm;
+
+        let [p0, p0_s, p0_t] = local;
+        let p0_ss = DVec3::new(d * x0_ss, y0_ss, z0_ss);
+        let p0_st = DVec3::new(d * x0_st, y0_st, z0_st);
+        let p0_tt = DVec3::new(d * x0_tt, y0_tt, z0_tt);
+        SurfaceJet {
+            p: first.p,
+            ds: first.ds,
+            dtheta: first.dtheta,
+            dss: p0_ss * e,
+            dstheta: (p0_st + cot * p0_s) * e,
+            dthetatheta: (p0_tt + 2.0 * cot * p0_t + cot * cot * p0) * e,
         }
     }
     fn s_range(&self) -> (f64, f64) {
@@ -77,5 +182,10 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
     }
     fn s_closed(&self) -> bool {
         self.curve.closed()
+    }
+    /// The aperture scales by e^(θ cot α).
+    fn growth(&self, theta: f64) -> Growth {
+        let alpha = self.angles.alpha;
+        Growth::exponential(alpha.cos() / alpha.sin(), theta)
     }
 }

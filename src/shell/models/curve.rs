@@ -1,9 +1,10 @@
 //! Generating curves: the aperture shape, in its own plane, as a function of
-//! the aperture parameter `s` (and of `theta`, for relief such as nodules).
+//! the aperture parameter `s` (and of `theta`, for curves that change as the
+//! shell grows; relief such as nodules lives in `shell::relief` instead).
 
 use std::f64::consts::TAU;
 
-/// A point of a generating curve and its exact partial derivatives.
+/// A point of a generating curve and its exact first partial derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CurvePoint {
     pub x: f64,
@@ -14,102 +15,89 @@ pub struct CurvePoint {
     pub dy_dtheta: f64,
 }
 
+/// A point of a generating curve with first and second partial derivatives.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CurveJet {
+    pub x: f64,
+    pub y: f64,
+    pub dx_ds: f64,
+    pub dy_ds: f64,
+    pub dx_dtheta: f64,
+    pub dy_dtheta: f64,
+    pub dx_dss: f64,
+    pub dy_dss: f64,
+    pub dx_dstheta: f64,
+    pub dy_dstheta: f64,
+    pub dx_dthetatheta: f64,
+    pub dy_dthetatheta: f64,
+}
+
+impl CurveJet {
+    pub fn first(&self) -> CurvePoint {
+        CurvePoint {
+            x: self.x,
+            y: self.y,
+            dx_ds: self.dx_ds,
+            dy_ds: self.dy_ds,
+            dx_dtheta: self.dx_dtheta,
+            dy_dtheta: self.dy_dtheta,
+        }
+    }
+}
+
 /// A plane curve that sweeps along a spiral to make a shell.
 pub trait GeneratingCurve: Send + Sync {
-    fn eval(&self, s: f64, theta: f64) -> CurvePoint;
+    /// The point with first and second derivatives.
+    fn eval2(&self, s: f64, theta: f64) -> CurveJet;
+
+    /// The point with first derivatives: exactly `eval2`'s first part.
+    fn eval(&self, s: f64, theta: f64) -> CurvePoint {
+        self.eval2(s, theta).first()
+    }
+
     fn s_range(&self) -> (f64, f64);
     fn closed(&self) -> bool;
 }
 
-/// Cortie's nodules: radial bumps repeating `count` times per turn.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Nodules {
-    /// Height L, in model units.
-    pub height: f64,
-    /// Position P along the aperture (radians).
-    pub position: f64,
-    /// Width W1 along the aperture (radians).
-    pub width_s: f64,
-    /// Width W2 along growth (radians).
-    pub width_theta: f64,
-    /// N, nodules per turn.
-    pub count: f64,
-}
-
-impl Nodules {
-    /// Radial offset and its partial derivatives (value, d/ds, d/dθ).
-    ///
-    /// The published form uses f(θ) = (2π/N)(Nθ/2π − round(Nθ/2π)), which
-    /// jumps where `round` steps and leaves a crack in the surface whenever
-    /// the Gaussian has not died out. Summing the Gaussian over every
-    /// neighbouring nodule it reaches (to 3 widths, where it is e^−36) keeps
-    /// the same bumps and the same period, and makes the surface smooth.
-    pub fn eval(&self, s: f64, theta: f64) -> (f64, f64, f64) {
-        let ws = self.width_s;
-        let gs_arg = 2.0 * (s - self.position) / ws;
-        let g = (-gs_arg * gs_arg).exp();
-        let dg = g * (-2.0 * gs_arg) * (2.0 / ws);
-
-        let period = TAU / self.count;
-        let f = theta - period * (theta / period).round();
-        let (mut h, mut dh) = (0.0, 0.0);
-        let reach = (3.0 * self.width_theta / period).ceil() as i64 + 1;
-        for k in -reach..=reach {
-            let fk = f + k as f64 * period;
-            let arg = 2.0 * fk / self.width_theta;
-            let e = (-arg * arg).exp();
-            h += e;
-            dh += e * (-2.0 * arg) * (2.0 / self.width_theta);
-        }
-        (
-            self.height * g * h,
-            self.height * dg * h,
-            self.height * g * dh,
-        )
-    }
-}
-
 /// Cortie's generating curve: an ellipse with semi-axes `a`, `b` in polar
-/// form, rotated by φ, plus optional nodules.
+/// form, rotated by φ.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ellipse {
     pub a: f64,
     pub b: f64,
     pub phi: f64,
     pub s_range: (f64, f64),
-    pub nodules: Option<Nodules>,
 }
 
 impl Ellipse {
-    /// Polar radius of the ellipse and its derivative in s.
-    fn radius(&self, s: f64) -> (f64, f64) {
+    /// Polar radius r(s) = (cos²s/a² + sin²s/b²)^(−1/2) and its first two
+    /// derivatives in s.
+    fn radius(&self, s: f64) -> (f64, f64, f64) {
         let (sn, cs) = s.sin_cos();
         let (ia2, ib2) = (1.0 / (self.a * self.a), 1.0 / (self.b * self.b));
         let q = cs * cs * ia2 + sn * sn * ib2;
         let r = q.powf(-0.5);
+        // q' = sin 2s (1/b² − 1/a²), q'' = 2 cos 2s (1/b² − 1/a²).
         let dq = 2.0 * sn * cs * (ib2 - ia2);
-        (r, -0.5 * r / q * dq)
+        let ddq = 2.0 * (cs * cs - sn * sn) * (ib2 - ia2);
+        let dr = -0.5 * r / q * dq;
+        let ddr = r * (0.75 * (dq / q) * (dq / q) - 0.5 * ddq / q);
+        (r, dr, ddr)
     }
 }
 
 impl GeneratingCurve for Ellipse {
-    fn eval(&self, s: f64, theta: f64) -> CurvePoint {
-        let (mut r, mut dr_ds) = self.radius(s);
-        let mut dr_dt = 0.0;
-        if let Some(n) = &self.nodules {
-            let (v, vs, vt) = n.eval(s, theta);
-            r += v;
-            dr_ds += vs;
-            dr_dt = vt;
-        }
+    fn eval2(&self, s: f64, _theta: f64) -> CurveJet {
+        let (r, dr, ddr) = self.radius(s);
         let (su, cu) = (s + self.phi).sin_cos();
-        CurvePoint {
+        CurveJet {
             x: r * cu,
             y: r * su,
-            dx_ds: dr_ds * cu - r * su,
-            dy_ds: dr_ds * su + r * cu,
-            dx_dtheta: dr_dt * cu,
-            dy_dtheta: dr_dt * su,
+            dx_ds: dr * cu - r * su,
+            dy_ds: dr * su + r * cu,
+            dx_dss: ddr * cu - 2.0 * dr * su - r * cu,
+            dy_dss: ddr * su + 2.0 * dr * cu - r * su,
+            ..Default::default()
         }
     }
     fn s_range(&self) -> (f64, f64) {
@@ -130,13 +118,15 @@ pub fn is_full_turn((s0, s1): (f64, f64)) -> bool {
 pub struct Circle;
 
 impl GeneratingCurve for Circle {
-    fn eval(&self, s: f64, _theta: f64) -> CurvePoint {
+    fn eval2(&self, s: f64, _theta: f64) -> CurveJet {
         let (sn, cs) = s.sin_cos();
-        CurvePoint {
+        CurveJet {
             x: cs,
             y: sn,
             dx_ds: -sn,
             dy_ds: cs,
+            dx_dss: -cs,
+            dy_dss: -sn,
             ..Default::default()
         }
     }
@@ -158,23 +148,33 @@ pub struct Transformed<C> {
 }
 
 impl<C: GeneratingCurve> GeneratingCurve for Transformed<C> {
-    fn eval(&self, s: f64, theta: f64) -> CurvePoint {
-        let c = self.curve.eval(s, theta);
+    fn eval2(&self, s: f64, theta: f64) -> CurveJet {
+        let c = self.curve.eval2(s, theta);
         let (sn, cs) = self.angle.sin_cos();
-        let rot = |x: f64, y: f64| {
+        // A linear map: every derivative transforms like the point.
+        let map = |x: f64, y: f64| {
             let (x, y) = (x * self.sx, y * self.sy);
             (x * cs - y * sn, x * sn + y * cs)
         };
-        let (x, y) = rot(c.x, c.y);
-        let (dx_ds, dy_ds) = rot(c.dx_ds, c.dy_ds);
-        let (dx_dtheta, dy_dtheta) = rot(c.dx_dtheta, c.dy_dtheta);
-        CurvePoint {
+        let (x, y) = map(c.x, c.y);
+        let (dx_ds, dy_ds) = map(c.dx_ds, c.dy_ds);
+        let (dx_dtheta, dy_dtheta) = map(c.dx_dtheta, c.dy_dtheta);
+        let (dx_dss, dy_dss) = map(c.dx_dss, c.dy_dss);
+        let (dx_dstheta, dy_dstheta) = map(c.dx_dstheta, c.dy_dstheta);
+        let (dx_dthetatheta, dy_dthetatheta) = map(c.dx_dthetatheta, c.dy_dthetatheta);
+        CurveJet {
             x,
             y,
             dx_ds,
             dy_ds,
             dx_dtheta,
             dy_dtheta,
+            dx_dss,
+            dy_dss,
+            dx_dstheta,
+            dy_dstheta,
+            dx_dthetatheta,
+            dy_dthetatheta,
         }
     }
     fn s_range(&self) -> (f64, f64) {
@@ -186,6 +186,9 @@ impl<C: GeneratingCurve> GeneratingCurve for Transformed<C> {
 }
 
 impl GeneratingCurve for Box<dyn GeneratingCurve> {
+    fn eval2(&self, s: f64, theta: f64) -> CurveJet {
+        (**self).eval2(s, theta)
+    }
     fn eval(&self, s: f64, theta: f64) -> CurvePoint {
         (**self).eval(s, theta)
     }

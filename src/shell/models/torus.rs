@@ -1,9 +1,9 @@
 //! Mike Williams' modified torus (eq. 6 of the seed 000_010e8915e0ba794d.txt):
 //! w(u) = (u/2π)^p; x = w[c + a cos v] cos(Nu); y = w[c + a cos v] sin(Nu);
 //! z = w a sin v + H w². Here s = v (around the tube) and θ = u (growth).
-//! Optional ridges modulate the tube radius: a(u) = a + A_r sin(f_r u).
+//! The wentletrap's ridges are relief (`models::nodules::TorusRidges`).
 
-use crate::shell::surface::{Surface, SurfacePoint};
+use crate::shell::surface::{Growth, Surface, SurfaceJet, SurfacePoint};
 use glam::DVec3;
 use std::f64::consts::TAU;
 
@@ -15,40 +15,110 @@ pub struct ModifiedTorus {
     pub h: f64,
     /// Exponent p of w(u) = (u/2π)^p (1 for the periwinkle, 2 for the wentletrap).
     pub power: f64,
-    pub ridge_amplitude: f64,
-    pub ridge_frequency: f64,
     /// +1 dextral, −1 sinistral (mirrors x).
     pub handedness: f64,
     pub theta_range: (f64, f64),
 }
 
-impl Surface for ModifiedTorus {
-    fn eval(&self, v: f64, u: f64) -> SurfacePoint {
-        let q = (u / TAU).max(0.0);
-        let w = q.powf(self.power);
-        let dw = if q > 0.0 {
-            self.power * q.powf(self.power - 1.0) / TAU
-        } else if self.power == 1.0 {
-            1.0 / TAU
-        } else {
-            0.0
-        };
-        let (sr, cr) = (self.ridge_frequency * u).sin_cos();
-        let a = self.a + self.ridge_amplitude * sr;
-        let da = self.ridge_amplitude * self.ridge_frequency * cr;
+impl ModifiedTorus {
+    /// w(u) = (max(u, 0)/2π)^p and its first two derivatives in u.
+    ///
+    /// For u < 0 the clamp makes w ≡ 0 (all derivatives 0). At u = 0 the
+    /// derivatives are the one-sided limits from above where they are
+    /// finite (p = 1: w' = 1/2π; p = 2: w'' = 2/(2π)²; p > 2: 0) and 0
+    /// where they are not (p < 1 for w', p < 2 for w''): the apex is a
+    /// point there and no normal exists anyway.
+    pub fn w(&self, u: f64) -> Growth {
+        let p = self.power;
+        let q = u / TAU;
+        if q > 0.0 {
+            return Growth {
+                factor: q.powf(p),
+                dtheta: p * q.powf(p - 1.0) / TAU,
+                dthetatheta: p * (p - 1.0) * q.powf(p - 2.0) / (TAU * TAU),
+            };
+        }
+        let at_zero = q == 0.0;
+        Growth {
+            factor: 0.0,
+            dtheta: if at_zero && p == 1.0 { 1.0 / TAU } else { 0.0 },
+            dthetatheta: if at_zero && p == 2.0 {
+                2.0 / (TAU * TAU)
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
+/// The u-dependent quantities of one evaluation.
+struct Frame {
+    w: Growth,
+    sv: f64,
+    cv: f64,
+    snu: f64,
+    cnu: f64,
+    /// c + a cos v, the ring radius before scaling.
+    ring: f64,
+}
+
+impl ModifiedTorus {
+    fn frame(&self, v: f64, u: f64) -> Frame {
         let (sv, cv) = v.sin_cos();
         let (snu, cnu) = (self.n * u).sin_cos();
-        let ring = self.c + a * cv;
-        let rho = w * ring;
-        let drho = dw * ring + w * da * cv;
-        let d = self.handedness;
+        Frame {
+            w: self.w(u),
+            sv,
+            cv,
+            snu,
+            cnu,
+            ring: self.c + self.a * cv,
+        }
+    }
+
+    fn first_order(&self, f: &Frame) -> SurfacePoint {
+        let (a, d) = (self.a, self.handedness);
+        let (w, dw) = (f.w.factor, f.w.dtheta);
+        let (sv, cv, snu, cnu) = (f.sv, f.cv, f.snu, f.cnu);
+        let rho = w * f.ring;
+        let drho = dw * f.ring;
         SurfacePoint {
             p: DVec3::new(d * rho * cnu, rho * snu, w * a * sv + self.h * w * w),
             ds: DVec3::new(-d * w * a * sv * cnu, -w * a * sv * snu, w * a * cv),
             dtheta: DVec3::new(
                 d * (drho * cnu - rho * self.n * snu),
                 drho * snu + rho * self.n * cnu,
-                (dw * a + w * da) * sv + 2.0 * self.h * w * dw,
+                dw * a * sv + 2.0 * self.h * w * dw,
+            ),
+        }
+    }
+}
+
+impl Surface for ModifiedTorus {
+    fn eval(&self, v: f64, u: f64) -> SurfacePoint {
+        self.first_order(&self.frame(v, u))
+    }
+    fn eval2(&self, v: f64, u: f64) -> SurfaceJet {
+        let f = self.frame(v, u);
+        let first = self.first_order(&f);
+        let (a, d, n) = (self.a, self.handedness, self.n);
+        let (w, dw, ddw) = (f.w.factor, f.w.dtheta, f.w.dthetatheta);
+        let (sv, cv, snu, cnu) = (f.sv, f.cv, f.snu, f.cnu);
+        let (rho, drho, ddrho) = (w * f.ring, dw * f.ring, ddw * f.ring);
+        SurfaceJet {
+            p: first.p,
+            ds: first.ds,
+            dtheta: first.dtheta,
+            dss: DVec3::new(-d * w * a * cv * cnu, -w * a * cv * snu, -w * a * sv),
+            dstheta: DVec3::new(
+                -d * a * sv * (dw * cnu - w * n * snu),
+                -a * sv * (dw * snu + w * n * cnu),
+                dw * a * cv,
+            ),
+            dthetatheta: DVec3::new(
+                d * (ddrho * cnu - 2.0 * drho * n * snu - rho * n * n * cnu),
+                ddrho * snu + 2.0 * drho * n * cnu - rho * n * n * snu,
+                ddw * a * sv + 2.0 * self.h * (dw * dw + w * ddw),
             ),
         }
     }
@@ -63,5 +133,9 @@ impl Surface for ModifiedTorus {
     }
     fn whorl_period(&self) -> f64 {
         TAU / self.n
+    }
+    /// The tube scales by w(u) (0 at the apex u = 0, 1 at u = 2π).
+    fn growth(&self, u: f64) -> Growth {
+        self.w(u)
     }
 }
