@@ -2,7 +2,9 @@
 
 mod body;
 mod cli;
+mod derivatives;
 mod models;
+mod relief;
 mod volume;
 
 use shellprint::mesh::build::{Solid, build_solid};
