@@ -33,6 +33,16 @@ pub enum Error {
         source: std::io::Error,
     },
 
+    /// The mesh at this tolerance would be larger than allowed.
+    #[error(
+        "mesh.chord_tol_mm: {chord_tol_mm} mm would need about {estimate} triangles, more than mesh.max_triangles = {max_triangles}; raise the tolerance (--tolerance) or max_triangles (--max-triangles)"
+    )]
+    TriangleBudget {
+        chord_tol_mm: f64,
+        estimate: u64,
+        max_triangles: u64,
+    },
+
     /// The input is valid but the computation cannot produce a sound result
     /// (e.g. a surface that degenerates everywhere).
     #[error("{0}")]

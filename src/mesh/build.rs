@@ -11,6 +11,7 @@ use crate::mesh::{Mesh, Sheet, VertexParam};
 use crate::shell::body::{Cavity, Section, ShellBody};
 use crate::shell::overlap::WhorlOverlap;
 use crate::shell::spec::ShellSpec;
+use crate::tolerances::MAX_COARSENED_CHORD_TOL_MM;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -24,6 +25,9 @@ pub struct Solid {
     /// Rows along growth and points around each loop of the outer wall.
     pub rows: usize,
     pub loop_len: usize,
+    /// The chord tolerance the mesh was drawn at (coarser than asked when
+    /// the triangle budget needed it).
+    pub chord_tol_mm: f64,
 }
 
 impl Solid {
@@ -71,12 +75,67 @@ struct Row {
 /// An inner loop, and the columns that fold onto a corner: (column, corner column).
 type InnerLoop = (Vec<Vertex>, Vec<(u32, u32)>);
 
-/// Meshes `body` at the given tolerance.
+/// Most times the tolerance is raised to fit the triangle budget (each try
+/// plans the grid again; the triangle count goes about as 1/tolerance, so
+/// two tries usually suffice).
+const MAX_COARSENINGS: usize = 6;
+
+/// Meshes `body` at the given tolerance; when that would exceed the
+/// triangle budget and `opts.coarsen` is set, at the finest coarser
+/// tolerance (up to [`MAX_COARSENED_CHORD_TOL_MM`]) that fits.
 pub fn mesh_body(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> {
+    let mut tries = *opts;
+    // The previous try: (tolerance, estimate).
+    let mut last: Option<(f64, f64)> = None;
+    for _ in 0..=MAX_COARSENINGS {
+        match mesh_at_tolerance(body, &tries) {
+            Err(Error::TriangleBudget {
+                chord_tol_mm,
+                estimate,
+                max_triangles,
+            }) if opts.coarsen && chord_tol_mm < MAX_COARSENED_CHORD_TOL_MM => {
+                // Triangles go as tolerance^-k: k = 1 when points around the
+                // loop and rows both go as 1/√tolerance, less when relief
+                // fixes the rows; after two tries k is measured. Aim 15% under.
+                let estimate = estimate as f64;
+                let k = match last {
+                    Some((t, e)) if e > estimate => {
+                        ((e / estimate).ln() / (chord_tol_mm / t).ln()).clamp(0.6, 1.0)
+                    }
+                    _ => 1.0,
+                };
+                let factor = (estimate / (0.85 * max_triangles as f64))
+                    .powf(1.0 / k)
+                    .max(1.1);
+                last = Some((chord_tol_mm, estimate));
+                tries.chord_tol_mm = (chord_tol_mm * factor).min(MAX_COARSENED_CHORD_TOL_MM);
+            }
+            other => return other,
+        }
+    }
+    mesh_at_tolerance(
+        body,
+        &TessellationOptions {
+            coarsen: false,
+            ..tries
+        },
+    )
+}
+
+fn mesh_at_tolerance(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> {
     let mut grid = plan_grid(body.outer(), opts)?;
     if let Some(c) = body.cavity() {
         insert_row(&mut grid.theta, c.theta_start);
     }
+    // The plan's own estimate with the inner wall, before the (costly)
+    // refinement: a tolerance that cannot fit is found out early.
+    let planned_inner = body.cavity().map_or(0, |c| {
+        grid.theta.len() - grid.theta.partition_point(|&t| t < c.theta_start)
+    });
+    check_triangle_budget(
+        2 * (grid.loop_len() * (grid.theta.len() + planned_inner)) as u64,
+        opts,
+    )?;
     let mut theta = std::mem::take(&mut grid.theta);
     let outer_rows = refine_rows(body, &grid, &mut theta, opts)?;
     grid.theta = theta;
@@ -172,6 +231,7 @@ pub fn mesh_body(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> 
         body: body.clone(),
         rows: nt + 1,
         loop_len: m,
+        chord_tol_mm: opts.chord_tol_mm,
     })
 }
 

@@ -14,6 +14,9 @@ const MIN_EDGE_MM: f64 = 0.005;
 const CURVATURE_SAMPLES: usize = 4096;
 /// θ samples used to plan the rows (enough to see ribs a few degrees apart).
 const ROW_PLAN_SAMPLES: usize = 8192;
+/// θ samples of the first, rough row plan (it only picks the rows the
+/// aperture samples are planned on).
+const ROUGH_ROW_PLAN_SAMPLES: usize = 2048;
 /// Share of the chord tolerance each direction of the grid may use: a
 /// quad's diagonal bends by about the sum of its two sides' sagittas (on a
 /// convex patch), and the diagonal must keep within the tolerance too.
@@ -28,24 +31,31 @@ const S_PLAN_ROWS: usize = 128;
 pub struct TessellationOptions {
     /// Largest distance between a chord and the analytic curve, in mm.
     pub chord_tol_mm: f64,
-    /// Refuse to build more triangles than this.
+    /// Refuse to build more triangles than this...
     pub max_triangles: u64,
+    /// ...unless a coarser tolerance (up to
+    /// [`MAX_COARSENED_CHORD_TOL_MM`](crate::tolerances::MAX_COARSENED_CHORD_TOL_MM))
+    /// brings the mesh within it.
+    pub coarsen: bool,
 }
 
 impl TessellationOptions {
     pub const DEFAULT: TessellationOptions = TessellationOptions {
         chord_tol_mm: crate::tolerances::DEFAULT_CHORD_TOL_MM,
         max_triangles: crate::shell::spec::DEFAULT_MAX_TRIANGLES,
+        coarsen: true,
     };
 
     pub fn from_spec(spec: &ShellSpec) -> Self {
         let MeshSpec {
             chord_tol_mm,
             max_triangles,
+            coarsen,
         } = spec.mesh;
         TessellationOptions {
             chord_tol_mm,
             max_triangles,
+            coarsen,
         }
     }
 
@@ -102,9 +112,9 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
         surface,
         &first,
         loop_len(surface, &first, t1),
-        t0,
-        t1,
+        (t0, t1),
         opts.chord_tol_mm,
+        ROUGH_ROW_PLAN_SAMPLES,
     )?;
     let stride = rough.len().div_ceil(S_PLAN_ROWS).max(1);
     let mut plan_rows: Vec<f64> = rough.iter().copied().step_by(stride).collect();
@@ -112,7 +122,14 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
     let s = aperture_samples(surface, &plan_rows, tol, closed);
     let chord_points = chord_points(surface, &s, t1);
     let loop_len = s.len() + chord_points;
-    let theta = row_samples(surface, &s, loop_len, t0, t1, opts.chord_tol_mm)?;
+    let theta = row_samples(
+        surface,
+        &s,
+        loop_len,
+        (t0, t1),
+        opts.chord_tol_mm,
+        ROW_PLAN_SAMPLES,
+    )?;
 
     // The outer wall alone: two triangles per grid point (the solid adds
     // the inner wall's share once it knows where the cavity runs).
@@ -139,11 +156,8 @@ fn chord_points(surface: &dyn Surface, s: &[f64], theta: f64) -> usize {
 }
 
 /// The largest x ≥ 0 with a·x² + b·x + c ≤ 0 (a, b ≥ 0, c < 0): the
-/// longest step along θ that keeps the bend within the budget. A column
-/// already over budget along s (c ≥ 0) asks for a fine step rather than
-/// none.
+/// longest step along θ that keeps the bend within the budget.
 fn max_theta_step(a: f64, b: f64, c: f64) -> f64 {
-    let c = c.min(-f64::MIN_POSITIVE);
     if a <= 1e-300 {
         return if b <= 1e-300 { f64::INFINITY } else { -c / b };
     }
@@ -159,13 +173,11 @@ fn loop_len(surface: &dyn Surface, s: &[f64], theta: f64) -> usize {
 /// Refuses a mesh of `estimate` triangles over the budget, naming the knobs.
 pub fn check_triangle_budget(estimate: u64, opts: &TessellationOptions) -> Result<()> {
     if estimate > opts.max_triangles {
-        return Err(Error::spec(
-            "mesh.chord_tol_mm",
-            format!(
-                "{} mm would need about {estimate} triangles, more than mesh.max_triangles = {}; raise the tolerance (--tolerance) or max_triangles",
-                opts.chord_tol_mm, opts.max_triangles
-            ),
-        ));
+        return Err(Error::TriangleBudget {
+            chord_tol_mm: opts.chord_tol_mm,
+            estimate,
+            max_triangles: opts.max_triangles,
+        });
     }
     Ok(())
 }
@@ -253,11 +265,10 @@ fn row_samples(
     surface: &dyn Surface,
     s: &[f64],
     loop_len: usize,
-    t0: f64,
-    t1: f64,
+    (t0, t1): (f64, f64),
     tol: f64,
+    n: usize,
 ) -> Result<Vec<f64>> {
-    let n = ROW_PLAN_SAMPLES;
     let h = (t1 - t0) / n as f64;
     let stride = (s.len() / 32).max(1);
     // Columns, with the parameter spacing of the grid around each.
@@ -294,7 +305,10 @@ fn row_samples(
                     let (sa, sb) = ((si - hs).max(s_lo), (si + hs).min(s_hi));
                     let pss = (surface.eval(sb, t).ds - surface.eval(sa, t).ds).length()
                         / (sb - sa).max(1e-300);
-                    1.0 / max_theta_step(ptt, 2.0 * pst * ds.abs(), pss * ds * ds - 8.0 * tol)
+                    // A column already over budget along s gets an eighth of
+                    // the budget along θ: a fine step rather than none.
+                    let left = (pss * ds * ds - 8.0 * tol).min(-tol);
+                    1.0 / max_theta_step(ptt, 2.0 * pst * ds.abs(), left)
                 })
                 .fold(0.0, f64::max);
             (speed / edge).max(bending)

@@ -20,7 +20,7 @@ use std::sync::Arc;
 /// Largest shell we agree to build, in mm (no printer is bigger).
 pub const MAX_SIZE_MM: f64 = 2000.0;
 /// Default cap on the triangle count; `mesh.max_triangles` raises it.
-pub const DEFAULT_MAX_TRIANGLES: u64 = 20_000_000;
+pub const DEFAULT_MAX_TRIANGLES: u64 = 1_000_000;
 
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -196,6 +196,15 @@ pub struct MeshSpec {
     pub chord_tol_mm: f64,
     #[serde(default = "default_max_triangles")]
     pub max_triangles: u64,
+    /// When the mesh at `chord_tol_mm` would exceed `max_triangles`, raise
+    /// the tolerance (up to 0.25 mm) until it fits, and say so; `false`
+    /// refuses instead.
+    #[serde(default = "default_coarsen")]
+    pub coarsen: bool,
+}
+
+fn default_coarsen() -> bool {
+    true
 }
 
 fn default_chord_tol() -> f64 {
@@ -210,6 +219,7 @@ impl Default for MeshSpec {
         MeshSpec {
             chord_tol_mm: default_chord_tol(),
             max_triangles: default_max_triangles(),
+            coarsen: default_coarsen(),
         }
     }
 }
@@ -222,6 +232,7 @@ pub struct SpecOverrides {
     pub inner_turns: Option<f64>,
     pub chord_tol_mm: Option<f64>,
     pub max_triangles: Option<u64>,
+    pub coarsen: Option<bool>,
 }
 
 /// The analytic surfaces of a spec, in millimetres.
@@ -252,6 +263,7 @@ impl ShellSpec {
             inner_turns,
             chord_tol_mm,
             max_triangles,
+            coarsen,
         } = *overrides;
         if let Some(v) = size_mm {
             self.size_mm = v;
@@ -267,6 +279,9 @@ impl ShellSpec {
         }
         if let Some(v) = max_triangles {
             self.mesh.max_triangles = v;
+        }
+        if let Some(v) = coarsen {
+            self.mesh.coarsen = v;
         }
         self.validate()?;
         Ok(self)

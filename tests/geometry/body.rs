@@ -3,7 +3,7 @@
 //! (`volume::Loops`), to where the mesher put it; the body's own sections
 //! agree with the mesh loops; edges keep within the chord tolerance.
 
-use crate::{TEST_TOL_MM, presets, volume};
+use crate::{presets, volume};
 use glam::DVec3;
 use shellprint::mesh::{Sheet, VertexParam};
 use shellprint::shell::surface::Surface;
@@ -185,7 +185,7 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
 #[test]
 fn every_outer_edge_keeps_within_the_chord_tolerance() {
     for (name, spec, solid) in presets() {
-        let tol = spec.mesh.chord_tol_mm.max(TEST_TOL_MM);
+        let tol = solid.chord_tol_mm;
         let surfaces = spec.surfaces().unwrap();
         let outer = surfaces.outer.as_ref();
         let (s0, s1) = outer.s_range();

@@ -12,14 +12,10 @@ use shellprint::mesh::tessellate::TessellationOptions;
 use shellprint::shell::presets::{shell_preset, shell_preset_names};
 use shellprint::shell::spec::{ModelSpec, ShellSpec};
 
-/// Tests tessellate at this tolerance (or the preset's, if coarser) to stay
-/// fast; the volume bound still holds with a wide margin.
-pub const TEST_TOL_MM: f64 = 0.002;
-
+/// The solid `generate` would write: the spec's tolerance, coarsened where
+/// needed to stay within the default budget of 1 M triangles.
 pub fn build(spec: &ShellSpec) -> Solid {
-    let opts = TessellationOptions::from_spec(spec);
-    let opts = opts.with_tolerance(opts.chord_tol_mm.max(TEST_TOL_MM));
-    build_solid(spec, &opts).unwrap()
+    build_solid(spec, &TessellationOptions::from_spec(spec)).unwrap()
 }
 
 /// Every preset's spec and solid at the test tolerance, built once for all
@@ -99,13 +95,19 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
         let expected =
             volume::solid_volume(&loops, theta, solid.cavity().map(|c| c.theta_start), panels);
         let got = solid.mesh.signed_volume();
-        let rel = (got - expected).abs() / expected;
+        // Every edge keeps within the chord tolerance of the surface, so the
+        // mesh lies in a band of that width around it: the volumes differ by
+        // at most tolerance × area (plus the integral's own 0.1%).
+        let area = solid.mesh.area();
+        let bound = solid.chord_tol_mm * area + 0.001 * expected;
         let line = format!(
-            "{name}: mesh volume {got:.1} mm³, integral {expected:.1} mm³ ({:.3}%)",
-            100.0 * rel
+            "{name}: mesh volume {got:.1} mm³, integral {expected:.1} mm³ (off {:.1} mm³, {:.3}%; bound {bound:.1} mm³ at {:.3} mm)",
+            (got - expected).abs(),
+            100.0 * (got - expected).abs() / expected,
+            solid.chord_tol_mm
         );
         eprintln!("{line}");
-        if rel >= 0.005 {
+        if (got - expected).abs() > bound {
             failures.push(line);
         }
     }

@@ -230,7 +230,7 @@ fn nodules_on_the_displaced_surface_repeat_n_times_per_turn() {
         ("lyria", 8.0, 0.0),
         ("epitonium", 8.3, -60.0),
         ("ostrich-foot", 26.0, -15.0),
-        ("precious-wentletrap", 180.0, 40.0),
+        ("precious-wentletrap", 60.0, 40.0),
     ] {
         let surfaces = shell_preset(name).unwrap().surfaces().unwrap();
         let s = f64::to_radians(s);

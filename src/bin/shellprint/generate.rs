@@ -31,9 +31,15 @@ pub struct ShellArgs {
     /// Chord tolerance of the tessellation, in mm (overrides the spec).
     #[arg(long, value_name = "MM")]
     pub tolerance: Option<f64>,
-    /// Refuse meshes with more triangles than this (overrides the spec).
+    /// Most triangles in the mesh (overrides the spec; default 1 000 000, a
+    /// service bureau's limit): a finer mesh is drawn at a coarser tolerance
+    /// (up to 0.25 mm) so that it fits, and the summary says so.
     #[arg(long, value_name = "N")]
     pub max_triangles: Option<u64>,
+    /// Keep the tolerance as given: refuse a mesh over --max-triangles
+    /// rather than coarsen it.
+    #[arg(long)]
+    pub exact_tolerance: bool,
 }
 
 impl ShellArgs {
@@ -44,6 +50,7 @@ impl ShellArgs {
             inner_turns: self.inner_turns,
             chord_tol_mm: self.tolerance,
             max_triangles: self.max_triangles,
+            coarsen: self.exact_tolerance.then_some(false),
         }
     }
 
@@ -158,11 +165,22 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
         solid.mesh.signed_volume() / 1000.0,
         out.display()
     );
+    let megabytes = shellprint::mesh::io::stl::binary_stl_bytes(&solid.mesh) as f64 / 1e6;
     outln!(
-        "  {} rows along growth × {} points around the aperture",
+        "  {} rows along growth × {} points around the aperture; binary STL {megabytes:.1} MB",
         solid.rows,
         solid.loop_len
     );
+    if solid.chord_tol_mm > spec.mesh.chord_tol_mm {
+        outln!(
+            "  chord tolerance {:.3} mm (asked {} mm) to stay within {} triangles",
+            solid.chord_tol_mm,
+            spec.mesh.chord_tol_mm,
+            spec.mesh.max_triangles
+        );
+    } else {
+        outln!("  chord tolerance {} mm", solid.chord_tol_mm);
+    }
     match solid.cavity() {
         Some(c) => outln!(
             "  wall {:.2} mm; cavity over the last {:.2} turns (solid towards the apex)",

@@ -34,3 +34,9 @@ pub fn write_stl_to(mesh: &Mesh, w: &mut dyn std::io::Write) -> std::io::Result<
     let mut w = w;
     stl_io::write_stl(&mut w, facets.iter())
 }
+
+/// Size of the binary STL of `mesh`: an 80-byte header, a 4-byte count and
+/// 50 bytes per triangle.
+pub fn binary_stl_bytes(mesh: &Mesh) -> u64 {
+    84 + 50 * mesh.triangles.len() as u64
+}
