@@ -875,10 +875,13 @@ fn generated_solid_is_checked_with_its_analytic_normals() {
         check::check_solid(&solid, &load("hp-mjf-color"), &CheckOptions::new("patella")).unwrap();
     assert_eq!(r.thickness.normals, "analytic");
     assert!(r.watertight.ok, "{:?}", r.watertight.findings.first());
-    // The wall is built at the spec's thickness along the exact normal.
+    // The wall is built at the spec's thickness along the exact normal: the
+    // thinnest places measure it (the solid apex, where the wall does not
+    // fit, measures more; how many vertices lie there depends on the rows).
     let t = spec.wall.thickness_mm;
     assert!(
-        (r.thickness.p50_mm.unwrap() - t).abs() < 0.01 * t,
+        (r.thickness.p5_mm.unwrap() - t).abs() < 0.01 * t
+            && r.thickness.min_mm.unwrap() > 0.99 * t,
         "{:?}",
         r.thickness
     );
