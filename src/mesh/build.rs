@@ -57,23 +57,40 @@ pub fn build_solid(spec: &ShellSpec, opts: &TessellationOptions) -> Result<Solid
     mesh_body(&ShellBody::from_spec(spec)?, opts)
 }
 
-/// One vertex as the rows produce it.
+/// One vertex as the rows produce it: position (model mm, before
+/// placement), exact outward normal (zero where there is none) and its
+/// place on the body.
 #[derive(Debug, Clone, Copy)]
-struct Vertex {
-    p: DVec3,
-    n: DVec3,
-    param: VertexParam,
+pub struct RowVertex {
+    pub p: DVec3,
+    pub n: DVec3,
+    pub param: VertexParam,
 }
 
-/// One row: its outer loop, and its inner loop with the columns that fold
-/// onto a corner (sorted by column).
-struct Row {
-    outer: Vec<Vertex>,
-    inner: Option<InnerLoop>,
+/// One row: its outer loop (`loop_len` vertices: aperture samples, then
+/// chord points), and inside the cavity its inner loop with the columns
+/// that fold onto a corner (sorted by column).
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub outer: Vec<RowVertex>,
+    pub inner: Option<InnerLoop>,
 }
 
 /// An inner loop, and the columns that fold onto a corner: (column, corner column).
-type InnerLoop = (Vec<Vertex>, Vec<(u32, u32)>);
+pub type InnerLoop = (Vec<RowVertex>, Vec<(u32, u32)>);
+
+/// The body's sections along the final rows: what the mesher assembles
+/// into one solid, and what fusion cuts into pieces.
+#[derive(Debug, Clone)]
+pub struct BodyRows {
+    /// The grid: s samples, chord points and the final θ of every row.
+    pub grid: Grid,
+    pub rows: Vec<Row>,
+    /// First row with an inner loop (the cavity's start), if any.
+    pub cavity_row: Option<usize>,
+    /// The tolerance the rows were planned at.
+    pub chord_tol_mm: f64,
+}
 
 /// Most times the tolerance is raised to fit the triangle budget (each try
 /// plans the grid again; the triangle count goes about as 1/tolerance, so
@@ -84,11 +101,16 @@ const MAX_COARSENINGS: usize = 6;
 /// triangle budget and `opts.coarsen` is set, at the finest coarser
 /// tolerance (up to [`MAX_COARSENED_CHORD_TOL_MM`]) that fits.
 pub fn mesh_body(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> {
+    assemble(body, body_rows(body, opts)?)
+}
+
+/// The rows of `body` at the given tolerance, coarsened as [`mesh_body`] says.
+pub fn body_rows(body: &ShellBody, opts: &TessellationOptions) -> Result<BodyRows> {
     let mut tries = *opts;
     // The previous try: (tolerance, estimate).
     let mut last: Option<(f64, f64)> = None;
     for _ in 0..=MAX_COARSENINGS {
-        match mesh_at_tolerance(body, &tries) {
+        match rows_at_tolerance(body, &tries) {
             Err(Error::TriangleBudget {
                 chord_tol_mm,
                 estimate,
@@ -113,7 +135,7 @@ pub fn mesh_body(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> 
             other => return other,
         }
     }
-    mesh_at_tolerance(
+    rows_at_tolerance(
         body,
         &TessellationOptions {
             coarsen: false,
@@ -122,7 +144,7 @@ pub fn mesh_body(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> 
     )
 }
 
-fn mesh_at_tolerance(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> {
+fn rows_at_tolerance(body: &ShellBody, opts: &TessellationOptions) -> Result<BodyRows> {
     let mut grid = plan_grid(body.outer(), opts)?;
     if let Some(c) = body.cavity() {
         insert_row(&mut grid.theta, c.theta_start);
@@ -160,8 +182,27 @@ fn mesh_at_tolerance(body: &ShellBody, opts: &TessellationOptions) -> Result<Sol
             Ok(Row { outer, inner })
         })
         .collect::<Result<_>>()?;
+    Ok(BodyRows {
+        grid,
+        rows,
+        cavity_row: start_row,
+        chord_tol_mm: opts.chord_tol_mm,
+    })
+}
 
-    let mut vertices: Vec<Vertex> = Vec::with_capacity((nt + 1 + inner_rows + 1) * m + 2);
+/// The rows as one closed solid: strips between rows, caps at the apex and
+/// where the cavity starts (or at the lip), placed on the bed.
+fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
+    let BodyRows {
+        grid,
+        rows,
+        cavity_row: start_row,
+        chord_tol_mm,
+    } = rows;
+    let m = grid.loop_len();
+    let nt = grid.theta.len() - 1;
+    let inner_rows = start_row.map_or(0, |i0| nt - i0);
+    let mut vertices: Vec<RowVertex> = Vec::with_capacity((nt + 1 + inner_rows + 1) * m + 2);
     for r in &rows {
         vertices.extend_from_slice(&r.outer);
     }
@@ -180,7 +221,7 @@ fn mesh_at_tolerance(body: &ShellBody, opts: &TessellationOptions) -> Result<Sol
         0.5 * (s0 + s1)
     };
     let mut centre = |theta: f64, inner: bool, sheet: Sheet| -> u32 {
-        vertices.push(Vertex {
+        vertices.push(RowVertex {
             p: body.cap_centre(theta, inner),
             n: DVec3::ZERO,
             param: VertexParam {
@@ -231,7 +272,7 @@ fn mesh_at_tolerance(body: &ShellBody, opts: &TessellationOptions) -> Result<Sol
         body: body.clone(),
         rows: nt + 1,
         loop_len: m,
-        chord_tol_mm: opts.chord_tol_mm,
+        chord_tol_mm,
     })
 }
 
@@ -248,9 +289,9 @@ fn refine_rows(
     grid: &Grid,
     thetas: &mut Vec<f64>,
     opts: &TessellationOptions,
-) -> Result<Vec<Vec<Vertex>>> {
+) -> Result<Vec<Vec<RowVertex>>> {
     let eval = |theta: f64| outer_loop(&body.section(theta), grid);
-    let mut rows: Vec<Vec<Vertex>> = thetas.par_iter().map(|&t| eval(t)).collect();
+    let mut rows: Vec<Vec<RowVertex>> = thetas.par_iter().map(|&t| eval(t)).collect();
     let mut unchecked: Vec<bool> = vec![true; rows.len() - 1];
     for _ in 0..MAX_ROW_REFINEMENTS {
         let bad: Vec<bool> = (0..rows.len() - 1)
@@ -267,7 +308,7 @@ fn refine_rows(
             .filter(|&i| bad[i])
             .map(|i| 0.5 * (theta[i] + theta[i + 1]))
             .collect();
-        let mut mid_rows: Vec<Vec<Vertex>> = mids.par_iter().map(|&t| eval(t)).collect();
+        let mut mid_rows: Vec<Vec<RowVertex>> = mids.par_iter().map(|&t| eval(t)).collect();
         let mut next_unchecked = Vec::with_capacity(bad.len() + mids.len());
         let mut mid_iter = mids.into_iter().zip(mid_rows.drain(..));
         for (i, row) in rows_now.into_iter().enumerate() {
@@ -295,7 +336,7 @@ fn refine_rows(
 /// aperture columns) strays from the surface by more than `tol` mm: its
 /// diagonal (the shorter one, as the assembly splits it) or its edge along
 /// θ, at the parameter midpoint.
-fn strip_strays(body: &ShellBody, grid: &Grid, a: &[Vertex], b: &[Vertex], tol: f64) -> bool {
+fn strip_strays(body: &ShellBody, grid: &Grid, a: &[RowVertex], b: &[RowVertex], tol: f64) -> bool {
     let surface = body.outer();
     let ns = grid.s.len();
     let (s0, s1) = surface.s_range();
@@ -346,7 +387,7 @@ fn insert_row(rows: &mut Vec<f64>, theta: f64) -> usize {
 }
 
 /// The outer loop at the grid's parameters: arc samples, then the chord.
-fn outer_loop(sec: &Section<'_>, grid: &Grid) -> Vec<Vertex> {
+fn outer_loop(sec: &Section<'_>, grid: &Grid) -> Vec<RowVertex> {
     let ns = grid.s.len();
     let mut out = Vec::with_capacity(grid.loop_len());
     for (j, &s) in grid.s.iter().enumerate() {
@@ -354,7 +395,7 @@ fn outer_loop(sec: &Section<'_>, grid: &Grid) -> Vec<Vertex> {
         if sec.chord.is_some() && (j == 0 || j == ns - 1) {
             n = sec.corner_normal(s);
         }
-        out.push(Vertex {
+        out.push(RowVertex {
             p,
             n,
             param: VertexParam {
@@ -367,7 +408,7 @@ fn outer_loop(sec: &Section<'_>, grid: &Grid) -> Vec<Vertex> {
     for k in 1..=grid.chord_points {
         let lambda = chord_lambda(k, grid.chord_points);
         if let Some((p, n)) = sec.outer_chord(lambda) {
-            out.push(Vertex {
+            out.push(RowVertex {
                 p,
                 n,
                 param: VertexParam {
@@ -425,7 +466,7 @@ fn inner_loop(sec: &Section<'_>, grid: &Grid) -> Result<InnerLoop> {
         if !is_corner && let Some(side) = sec.arc_trimmed_to(s) {
             collapse.push((j as u32, corner_col(side)));
         }
-        out.push(Vertex { p, n, param });
+        out.push(RowVertex { p, n, param });
     }
     for k in 1..=grid.chord_points {
         let lambda = chord_lambda(k, grid.chord_points);
@@ -433,7 +474,7 @@ fn inner_loop(sec: &Section<'_>, grid: &Grid) -> Result<InnerLoop> {
         if let Some(side) = sec.chord_trimmed_to(lambda) {
             collapse.push(((ns + k - 1) as u32, corner_col(side)));
         }
-        out.push(Vertex {
+        out.push(RowVertex {
             p,
             n,
             param: VertexParam {
@@ -479,7 +520,7 @@ impl Assembly<'_> {
         self.inner_base + (i - i0) * self.m + j
     }
 
-    fn triangles(&self, vertices: &[Vertex]) -> Vec<[u32; 3]> {
+    fn triangles(&self, vertices: &[RowVertex]) -> Vec<[u32; 3]> {
         let (m, nt) = (self.m, self.nt);
         let shorter_ac = |a: u32, b: u32, c: u32, d: u32| {
             let p = |k: u32| vertices[k as usize].p;

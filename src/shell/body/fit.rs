@@ -3,8 +3,7 @@
 //! on the body's own sampling of the exact section, so the decision does
 //! not depend on how finely a mesh is later drawn.
 
-use super::ShellBody;
-use super::section::{Section, inner_section, loop_plane_normal};
+use super::section::{Section, Walls, inner_section, loop_plane_normal};
 use crate::tolerances::OFFSET_CURVATURE_MARGIN;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -32,12 +31,12 @@ const THETA_FOLD_STEP: f64 = 1e-3;
 const THETA_FOLD_SAMPLES: usize = 64;
 
 /// Whether the inner wall fits at θ.
-pub fn fits(body: &ShellBody, theta: f64) -> bool {
+pub fn fits(body: &Walls<'_>, theta: f64) -> bool {
     let plane_normal = loop_plane_normal(body.base(), theta);
     if inner_section(body, theta, plane_normal).is_err() {
         return false;
     }
-    let sec = Section::new(body, theta, true);
+    let sec = Section::new(*body, theta, true);
     let base = body.base();
     let (s0, s1) = base.s_range();
     let closed = body.closed();
@@ -136,8 +135,11 @@ pub fn fits(body: &ShellBody, theta: f64) -> bool {
 /// the way to the lip, no earlier than `inner_turns` before it, and far
 /// enough from the apex that the two caps do not touch. `None` when the
 /// wall does not fit even at the lip: the shell is solid.
-pub fn cavity_start(body: &ShellBody, inner_turns: Option<f64>) -> Option<f64> {
-    let (t0, t1) = body.theta_range();
+pub fn cavity_start(
+    body: &Walls<'_>,
+    (t0, t1): (f64, f64),
+    inner_turns: Option<f64>,
+) -> Option<f64> {
     let rows = (((t1 - t0) / TAU * FIT_ROWS_PER_TURN).ceil() as usize).clamp(2, FIT_MAX_ROWS);
     let theta_of = |k: usize| t1 - (t1 - t0) * k as f64 / rows as f64;
     let ok: Vec<bool> = (0..=rows)

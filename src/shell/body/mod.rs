@@ -36,7 +36,9 @@
 mod fit;
 mod section;
 
-pub use section::{Chord, InnerSection, NoInnerLoop, Section, Trim};
+pub use section::{
+    Chord, InnerSection, NoInnerLoop, Section, Trim, Walls, length_weighted_centroid,
+};
 
 use crate::error::{Error, Result};
 use crate::shell::overlap::{self, WhorlOverlap};
@@ -47,8 +49,6 @@ use rayon::prelude::*;
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
-/// Samples of a loop for its (length-weighted) centroid.
-const CENTROID_SAMPLES: usize = 1024;
 /// Samples around the aperture when finding the lowest point.
 const PLACEMENT_S_SAMPLES: usize = 256;
 /// Rows per turn when finding the lowest point (at most 4096 rows).
@@ -143,10 +143,11 @@ impl ShellBody {
             overlap: WhorlOverlap::default(),
         };
         body.apex_point = body.loop_is_point(theta_range.0);
-        body.cavity = fit::cavity_start(&body, inner_turns).map(|theta_start| Cavity {
-            theta_start,
-            turns: (theta_range.1 - theta_start) / TAU,
-        });
+        body.cavity =
+            fit::cavity_start(&body.walls(), theta_range, inner_turns).map(|theta_start| Cavity {
+                theta_start,
+                turns: (theta_range.1 - theta_start) / TAU,
+            });
         body.placement = body.find_placement()?;
         body.overlap = overlap::whorl_overlap(body.outer.as_ref(), theta_range);
         Ok(body)
@@ -209,34 +210,29 @@ impl ShellBody {
 
     /// The exact section at θ (with its inner loop when θ is in the cavity).
     pub fn section(&self, theta: f64) -> Section<'_> {
-        Section::new(self, theta, self.in_cavity(theta))
+        Section::new(self.walls(), theta, self.in_cavity(theta))
+    }
+
+    /// The surfaces and wall a section is cut from.
+    pub fn walls(&self) -> Walls<'_> {
+        Walls {
+            outer: self.outer.as_ref(),
+            base: self.base.as_ref(),
+            sigma: self.sigma,
+            thickness_mm: self.thickness_mm,
+            closed: self.closed,
+        }
     }
 
     /// The centre of the cap at θ: the length-weighted centroid of the
     /// outer loop (`inner` false) or of the inner loop.
     pub fn cap_centre(&self, theta: f64, inner: bool) -> DVec3 {
-        let sec = Section::new(self, theta, inner);
-        let (s0, s1) = self.outer.s_range();
-        let n = CENTROID_SAMPLES;
-        let denom = if self.closed { n } else { n - 1 } as f64;
-        // The polyline closes from the last sample back to the first: along
-        // the chord (or its offset, between the trims) for open apertures.
-        let pts: Vec<DVec3> = (0..n)
-            .map(|k| {
-                let s = s0 + (s1 - s0) * k as f64 / denom;
-                if inner {
-                    sec.inner_arc(s).map_or(DVec3::ZERO, |x| x.0)
-                } else {
-                    sec.outer_arc(s).0
-                }
-            })
-            .collect();
-        length_weighted_centroid(&pts)
+        self.walls().cap_centre(theta, inner)
     }
 
     /// The length-weighted centroid of the outer loop at θ.
     pub fn loop_centroid(&self, theta: f64) -> DVec3 {
-        self.cap_centre(theta, false)
+        self.walls().loop_centroid(theta)
     }
 
     fn loop_is_point(&self, theta: f64) -> bool {
@@ -358,20 +354,6 @@ fn polish_minimum_z(
         }
     }
     best
-}
-
-/// The centroid of a closed polyline, weighted by length (so it does not
-/// depend on how densely the loop is sampled).
-pub fn length_weighted_centroid(pts: &[DVec3]) -> DVec3 {
-    let n = pts.len();
-    let (mut sum, mut len) = (DVec3::ZERO, 0.0);
-    for i in 0..n {
-        let (a, b) = (pts[i], pts[(i + 1) % n]);
-        let l = a.distance(b);
-        sum += 0.5 * (a + b) * l;
-        len += l;
-    }
-    if len > 0.0 { sum / len } else { pts[0] }
 }
 
 /// ±1: the sign that makes ∂p/∂s × ∂p/∂θ point out of the shell, judged on

@@ -3,9 +3,90 @@
 //! inward offset of the base loop, with the arc's and the chord's offsets
 //! trimmed where they cross, found by root-finding).
 
-use super::ShellBody;
 use crate::shell::surface::Surface;
 use glam::DVec3;
+
+/// Samples of a loop for its (length-weighted) centroid.
+const CENTROID_SAMPLES: usize = 1024;
+
+/// What a section is cut from: the two surfaces of a body, its outward
+/// sign, wall and whether the aperture is closed ([`super::ShellBody::walls`]).
+#[derive(Clone, Copy)]
+pub struct Walls<'a> {
+    pub outer: &'a dyn Surface,
+    pub base: &'a dyn Surface,
+    pub sigma: f64,
+    pub thickness_mm: f64,
+    pub closed: bool,
+}
+
+impl std::fmt::Debug for Walls<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Walls")
+            .field("sigma", &self.sigma)
+            .field("thickness_mm", &self.thickness_mm)
+            .field("closed", &self.closed)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Walls<'a> {
+    pub fn outer(&self) -> &'a dyn Surface {
+        self.outer
+    }
+    pub fn base(&self) -> &'a dyn Surface {
+        self.base
+    }
+    pub fn sigma(&self) -> f64 {
+        self.sigma
+    }
+    pub fn thickness_mm(&self) -> f64 {
+        self.thickness_mm
+    }
+    pub fn closed(&self) -> bool {
+        self.closed
+    }
+
+    /// The centre of the cap at θ: the length-weighted centroid of the
+    /// outer loop (`inner` false) or of the inner loop.
+    pub fn cap_centre(&self, theta: f64, inner: bool) -> DVec3 {
+        let sec = Section::new(*self, theta, inner);
+        let (s0, s1) = self.outer.s_range();
+        let n = CENTROID_SAMPLES;
+        let denom = if self.closed { n } else { n - 1 } as f64;
+        // The polyline closes from the last sample back to the first: along
+        // the chord (or its offset, between the trims) for open apertures.
+        let pts: Vec<DVec3> = (0..n)
+            .map(|k| {
+                let s = s0 + (s1 - s0) * k as f64 / denom;
+                if inner {
+                    sec.inner_arc(s).map_or(DVec3::ZERO, |x| x.0)
+                } else {
+                    sec.outer_arc(s).0
+                }
+            })
+            .collect();
+        length_weighted_centroid(&pts)
+    }
+
+    /// The length-weighted centroid of the outer loop at θ.
+    pub fn loop_centroid(&self, theta: f64) -> DVec3 {
+        self.cap_centre(theta, false)
+    }
+}
+
+/// Centroid of a closed polyline, weighted by length.
+pub fn length_weighted_centroid(pts: &[DVec3]) -> DVec3 {
+    let n = pts.len();
+    let (mut sum, mut len) = (DVec3::ZERO, 0.0);
+    for i in 0..n {
+        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        let l = a.distance(b);
+        sum += 0.5 * (a + b) * l;
+        len += l;
+    }
+    if len > 0.0 { sum / len } else { pts[0] }
+}
 
 /// Samples of the base loop for its plane (Newell's normal; exact for the
 /// planar apertures of every model, and a stable mean plane otherwise).
@@ -77,7 +158,7 @@ pub enum NoInnerLoop {
 /// (before the body's placement).
 #[derive(Debug, Clone, Copy)]
 pub struct Section<'a> {
-    pub(super) body: &'a ShellBody,
+    pub(super) body: Walls<'a>,
     pub theta: f64,
     /// The outer loop's chord (open apertures).
     pub chord: Option<Chord>,
@@ -91,11 +172,11 @@ pub struct Section<'a> {
 impl<'a> Section<'a> {
     /// The section at θ; `with_inner` asks for the inner loop too (it is
     /// `None` in the result when it cannot be formed).
-    pub(super) fn new(body: &'a ShellBody, theta: f64, with_inner: bool) -> Section<'a> {
+    pub(super) fn new(body: Walls<'a>, theta: f64, with_inner: bool) -> Section<'a> {
         let plane_normal = loop_plane_normal(body.base(), theta);
         let chord = (!body.closed()).then(|| chord_of(body.outer(), theta, plane_normal));
         let inner = if with_inner {
-            inner_section(body, theta, plane_normal).ok()
+            inner_section(&body, theta, plane_normal).ok()
         } else {
             None
         };
@@ -226,7 +307,7 @@ fn chord_of(surface: &dyn Surface, theta: f64, plane_normal: DVec3) -> Chord {
 /// The inner loop at θ: for a closed aperture the plain offset; for an
 /// open one, the base chord and the trims at both corners.
 pub(super) fn inner_section(
-    body: &ShellBody,
+    body: &Walls<'_>,
     theta: f64,
     plane_normal: DVec3,
 ) -> Result<InnerSection, NoInnerLoop> {
