@@ -6,6 +6,7 @@
 
 pub mod atomic;
 pub mod check;
+pub mod colour;
 pub mod error;
 pub mod gcode;
 pub mod mesh;

@@ -48,6 +48,24 @@ impl SurfacePattern {
         &self.map
     }
 
+    /// The surface's s range the pattern spans.
+    pub fn s_range(&self) -> (f64, f64) {
+        self.s_range
+    }
+
+    /// True when the pattern wraps around a closed aperture (u periodic).
+    pub fn wraps(&self) -> bool {
+        self.wrap
+    }
+
+    /// Where (s, θ) falls in the pattern: u ∈ [0, 1] across the aperture
+    /// (wrapped or clamped, as [`SurfacePattern::colour_at`] does) and the
+    /// fractional row, 0 at the apex to rows − 1 at the lip.
+    pub fn coords(&self, s: f64, theta: f64) -> (f64, f64) {
+        let last = (self.field.rows() - 1) as f64;
+        (self.u(s), self.growth.row_at_theta(theta).clamp(0.0, last))
+    }
+
     fn u(&self, s: f64) -> f64 {
         let (s0, s1) = self.s_range;
         let u = (s - s0) / (s1 - s0);
@@ -58,17 +76,18 @@ impl SurfacePattern {
         }
     }
 
-    fn nearest(&self, s: f64, theta: f64) -> (usize, usize) {
-        let rows = self.field.rows();
-        let r = (self.growth.row_at_theta(theta).round() as usize).min(rows - 1);
-        let n = self.field.cells(r);
-        let i = ((self.u(s) * n as f64).floor() as usize).min(n - 1);
-        (r, i)
-    }
-
     /// sRGB colour at (s, θ): the nearest cell of the nearest row.
     pub fn colour_at(&self, s: f64, theta: f64) -> [u8; 3] {
-        let (r, i) = self.nearest(s, theta);
+        self.colour_at_coords(self.u(s), self.growth.row_at_theta(theta))
+    }
+
+    /// sRGB colour at pattern coordinates (see [`SurfacePattern::coords`]):
+    /// the cell of row `round(row)` that `u ∈ [0, 1]` falls in.
+    pub fn colour_at_coords(&self, u: f64, row: f64) -> [u8; 3] {
+        let rows = self.field.rows();
+        let r = (row.round().max(0.0) as usize).min(rows - 1);
+        let n = self.field.cells(r);
+        let i = ((u * n as f64).floor().max(0.0) as usize).min(n - 1);
         self.map.colour(
             self.field.row(r)[i],
             self.field.second_row(r).map(|w| w[i]),
