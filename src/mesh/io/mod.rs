@@ -11,7 +11,7 @@ pub mod read;
 pub mod stl;
 pub mod text;
 pub mod threemf;
-mod threemf_model;
+
 pub mod vrml;
 
 pub use read::load_mesh;

@@ -2,13 +2,15 @@
 //! quick-xml (namespaces, escaped metadata text, resources in the order the
 //! spec requires: property groups before the object that uses them), the
 //! millions of vertices, colours, texture coordinates and triangles as
-//! records formatted in parallel ([`super::chunks`]).
+//! records formatted in parallel (`mesh::io::chunks`).
 
-use super::chunks::write_records;
-use super::paint_code;
-use super::text::{COORD_DECIMALS, UV_DECIMALS, push_fixed, push_hex_colour, push_u32};
-use super::threemf::{ColourMode, ThreeMfOptions};
+use super::options::{Colour3mf, ColourMode, TEXTURE_PART, ThreeMfOptions};
 use crate::mesh::Mesh;
+use crate::mesh::io::chunks::write_records;
+use crate::mesh::io::paint_code;
+use crate::mesh::io::text::{
+    COORD_DECIMALS, UV_DECIMALS, hex_colour, push_fixed, push_hex_colour, push_u32,
+};
 use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use std::collections::HashMap;
@@ -59,7 +61,7 @@ impl Properties {
                     .collect();
                 Properties::Colours { palette, index }
             }
-            (ColourMode::Texture, _, Some(_)) => match super::shared_uvs(mesh) {
+            (ColourMode::Texture, _, Some(_)) => match crate::mesh::io::shared_uvs(mesh) {
                 Some((coords, corner)) => Properties::Texture { coords, corner },
                 None => Properties::None,
             },
@@ -108,11 +110,7 @@ pub(crate) fn write_model<W: Write>(
             metadata(&mut head, "slic3rpe:Version3mf", "1")?;
             metadata(&mut head, "slic3rpe:MmPaintingVersion", "1")?;
         }
-        let list: Vec<String> = p
-            .filament_colours
-            .iter()
-            .map(|&c| super::text::hex_colour(c))
-            .collect();
+        let list: Vec<String> = p.filament_colours.iter().map(|&c| hex_colour(c)).collect();
         metadata(&mut head, "shellprint:FilamentColours", &list.join(" "))?;
     }
     head.write_event(Event::Start(BytesStart::new("resources")))?;
@@ -138,20 +136,14 @@ pub(crate) fn write_model<W: Write>(
             Some(ID_PROPERTIES)
         }
         Properties::Texture { coords, .. } => {
-            let wrap_u = matches!(
-                opts.colour,
-                super::threemf::Colour3mf::Texture { wrap_u: true, .. }
-            );
+            let wrap_u = matches!(opts.colour, Colour3mf::Texture { wrap_u: true, .. });
             let mut w = Writer::new(Vec::new());
             let id = ID_TEXTURE.to_string();
             let tile_u = if wrap_u { "wrap" } else { "clamp" };
             w.write_event(Event::Empty(
                 BytesStart::new("m:texture2d").with_attributes([
                     ("id", id.as_str()),
-                    (
-                        "path",
-                        format!("/{}", super::threemf::TEXTURE_PART).as_str(),
-                    ),
+                    ("path", format!("/{TEXTURE_PART}").as_str()),
                     ("contenttype", "image/png"),
                     ("tilestyleu", tile_u),
                     ("tilestylev", "clamp"),
