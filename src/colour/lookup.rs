@@ -47,19 +47,35 @@ pub fn vertex_uvs(
 /// vertices' coordinates, and where u wraps (closed aperture) a corner's u
 /// is moved by whole turns to within half a turn of the first corner's, so
 /// the triangle across the seam spans a sliver of texture, not all of it.
-pub fn corner_uvs(triangles: &[[u32; 3]], uv: &[[f64; 2]], wrap_u: bool) -> Vec<[f32; 2]> {
+/// The centre of a cap is a point where every s meets, so its u is no
+/// single value: in each of its triangles it takes the mean u of the other
+/// two corners (its v stays), and the fan shows the rim's pattern.
+pub fn corner_uvs(
+    triangles: &[[u32; 3]],
+    uv: &[[f64; 2]],
+    params: &[VertexParam],
+    wrap_u: bool,
+) -> Vec<[f32; 2]> {
     use rayon::prelude::*;
+    let is_centre = |v: u32| matches!(params[v as usize].sheet, Sheet::ApexCap | Sheet::InnerCap);
     triangles
         .par_iter()
         .flat_map_iter(|t| {
-            let first = uv[t[0] as usize][0];
-            t.map(|v| {
-                let [mut u, v] = uv[v as usize];
-                if wrap_u {
-                    u += (first - u).round();
+            let mut c = t.map(|v| uv[v as usize]);
+            let rim: Vec<usize> = (0..3).filter(|&k| !is_centre(t[k])).collect();
+            if wrap_u && let Some(&first) = rim.first() {
+                let u0 = c[first][0];
+                for k in 0..3 {
+                    c[k][0] += (u0 - c[k][0]).round();
                 }
-                [u as f32, v as f32]
-            })
+            }
+            if rim.len() < 3 && !rim.is_empty() {
+                let mean = rim.iter().map(|&k| c[k][0]).sum::<f64>() / rim.len() as f64;
+                for k in (0..3).filter(|k| !rim.contains(k)) {
+                    c[k][0] = mean;
+                }
+            }
+            c.map(|[u, v]| [u as f32, v as f32])
         })
         .collect()
 }

@@ -88,7 +88,7 @@ pub fn colour_mesh(
         .map(|[u, v]| [u as f32 as f64, v as f32 as f64])
         .collect();
     let colours: Vec<[u8; 3]> = uv.par_iter().map(|&c| texture.sample(c)).collect();
-    let corners = lookup::corner_uvs(&mesh.triangles, &uv, texture.wrap_u);
+    let corners = lookup::corner_uvs(&mesh.triangles, &uv, params, texture.wrap_u);
     let filament_colours = match opts.filaments {
         None => None,
         Some(n) => {

@@ -25,7 +25,8 @@ pub struct PatternTexture {
     pub image: Image,
     /// Rows of the pattern the image spans (its height maps onto these).
     pub rows: usize,
-    /// True when u wraps (closed aperture): sample with `wrap` in u.
+    /// True when u wraps (closed aperture: u = 0 and u = 1 meet on the
+    /// shell, so texels across the seam blend): sample with `wrap` in u.
     pub wrap_u: bool,
 }
 
@@ -58,7 +59,7 @@ impl PatternTexture {
         Ok(PatternTexture {
             image: Image { width, height, rgb },
             rows,
-            wrap_u: pattern.wraps(),
+            wrap_u: pattern.aperture_closed(),
         })
     }
 

@@ -17,6 +17,7 @@ pub struct SurfacePattern {
     growth: GrowthMap,
     s_range: (f64, f64),
     wrap: bool,
+    closed: bool,
 }
 
 impl SurfacePattern {
@@ -33,6 +34,7 @@ impl SurfacePattern {
             growth,
             s_range: surface.s_range(),
             wrap: surface.s_closed() && spec.boundary == Boundary::Periodic,
+            closed: surface.s_closed(),
         })
     }
 
@@ -56,6 +58,12 @@ impl SurfacePattern {
     /// True when the pattern wraps around a closed aperture (u periodic).
     pub fn wraps(&self) -> bool {
         self.wrap
+    }
+
+    /// True when the surface's aperture is closed (s periodic), whether or
+    /// not the pattern's cells wrap: u = 0 and u = 1 meet on the shell.
+    pub fn aperture_closed(&self) -> bool {
+        self.closed
     }
 
     /// Where (s, θ) falls in the pattern: u ∈ [0, 1] across the aperture
