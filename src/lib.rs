@@ -12,6 +12,7 @@ pub mod gcode;
 pub mod mesh;
 pub mod pattern;
 pub mod prepare;
+pub mod preview;
 pub mod printer;
 pub mod render;
 pub mod send;

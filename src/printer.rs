@@ -26,6 +26,10 @@ const BUILTIN: &[(&str, &str)] = &[
         "resin-msla",
         include_str!("../profiles/printers/resin-msla.toml"),
     ),
+    (
+        "fdm-pla-0.4-mmu",
+        include_str!("../profiles/printers/fdm-pla-0.4-mmu.toml"),
+    ),
 ];
 
 /// Manufacturing process; decides which sections a profile must have.
@@ -172,6 +176,30 @@ pub struct Fdm {
     pub fan_fraction: f64,
 }
 
+/// Which slicers' per-triangle paint a painted 3MF carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PaintSlicer {
+    /// PrusaSlicer (`slic3rpe:mmu_segmentation`): valid 3MF.
+    #[default]
+    Prusa,
+    /// Bambu Studio and OrcaSlicer (`paint_color`, outside the 3MF schema).
+    Bambu,
+    Both,
+}
+
+/// A multi-material FDM printer (several filaments, one nozzle or tool
+/// changer): colour output is painted onto its filaments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MultiMaterial {
+    /// Filaments loaded (2..=16).
+    pub filaments: u32,
+    /// The slicer the painted 3MF is opened in.
+    #[serde(default)]
+    pub slicer: PaintSlicer,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Profile {
@@ -190,6 +218,8 @@ pub struct Profile {
     pub machine: Option<Machine>,
     #[serde(default)]
     pub fdm: Option<Fdm>,
+    #[serde(default)]
+    pub multi_material: Option<MultiMaterial>,
 }
 
 /// Names of the built-in profiles, in a stable order.
@@ -266,6 +296,14 @@ impl Profile {
             }
         };
         positive("min_wall_mm", self.min_wall_mm)?;
+        if let Some(mm) = &self.multi_material
+            && !(2..=16).contains(&mm.filaments)
+        {
+            return Err(bad(
+                "multi_material.filaments",
+                format!("must lie in 2..=16, got {}", mm.filaments),
+            ));
+        }
         positive("build_volume.x_mm", self.build_volume.x_mm)?;
         positive("build_volume.y_mm", self.build_volume.y_mm)?;
         positive("build_volume.z_mm", self.build_volume.z_mm)?;

@@ -19,9 +19,18 @@ pub struct Viewport {
 pub enum Fit {
     /// The projected bounds fill the viewport (less the margin).
     Bounds,
-    /// This sphere fills it, whatever the view: the same scale for every
-    /// view of a turntable.
-    Sphere { centre: DVec3, radius: f64 },
+    /// This upright cylinder (axis +Z through `centre`) fills it: views
+    /// that differ only in azimuth get the same scale (a turntable).
+    Cylinder {
+        centre: DVec3,
+        radius: f64,
+        half_height: f64,
+    },
+}
+
+/// Extent of an upright cylinder along the unit screen axis `a`.
+fn cylinder_extent(a: DVec3, radius: f64, half_height: f64) -> f64 {
+    2.0 * half_height * a.z.abs() + 2.0 * radius * a.x.hypot(a.y)
 }
 
 /// Lights, in the camera's frame (x right, y up, z towards the eye).
@@ -114,9 +123,15 @@ pub fn draw_scene(
             let span_y = (hi.y - lo.y) / vh as f64;
             (0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), span_x.max(span_y))
         }
-        Fit::Sphere { centre, radius } => {
+        Fit::Cylinder {
+            centre,
+            radius,
+            half_height,
+        } => {
             let c = to_cam(centre);
-            (c.x, c.y, 2.0 * radius / vw.min(vh) as f64)
+            let w = cylinder_extent(right, radius, half_height) / vw as f64;
+            let h = cylinder_extent(upv, radius, half_height) / vh as f64;
+            (c.x, c.y, w.max(h))
         }
     };
     // Model units per pixel, the margin included.

@@ -1,9 +1,15 @@
-//! `shellprint generate`: a spec or preset → a watertight solid → STL.
+//! `shellprint generate`: a spec or preset → a watertight solid → STL, or
+//! with the shell's pattern: colour 3MF (vertex colour, texture,
+//! multi-material paint), PLY, VRML, OBJ — chosen by the extension.
 
+use crate::colour_args::{self, ColourArgs, ColourKind, PaintFor};
 use crate::outln;
 use anyhow::{Result, bail};
 use clap::Args;
+use shellprint::colour::Colouring;
 use shellprint::mesh::build::Solid;
+use shellprint::mesh::io::threemf::{Colour3mf, Paint3mf, ThreeMfOptions};
+use shellprint::mesh::io::{MeshFormat, obj, ply, stl, threemf, vrml};
 use shellprint::prepare::{self, Policy, Verdict};
 use shellprint::shell::spec::{ShellSpec, SpecOverrides};
 use std::path::{Path, PathBuf};
@@ -59,12 +65,25 @@ impl ShellArgs {
 pub struct GenerateArgs {
     #[command(flatten)]
     pub shell: ShellArgs,
-    /// Output file (.stl).
-    #[arg(short, long, value_name = "OUT.stl")]
+    /// Output file: .stl, .3mf (colour), .ply, .wrl (VRML 2.0) or .obj
+    /// (with .mtl and .png beside it).
+    #[arg(short, long, value_name = "OUT.stl|.3mf|.ply|.wrl|.obj")]
     pub output: PathBuf,
-    /// Replace the output file if it exists.
+    /// Replace the output file(s) if they exist.
     #[arg(long)]
     pub overwrite: bool,
+    #[command(flatten)]
+    pub colour: ColourArgs,
+    /// How a 3MF carries the pattern.
+    #[arg(long = "colour", value_enum, default_value_t = ColourKind::Vertex)]
+    pub colour_kind: ColourKind,
+    /// With painting: the slicers whose paint attributes are written
+    /// (default: the profile's, else prusa).
+    #[arg(long, value_enum)]
+    pub paint_for: Option<PaintFor>,
+    /// Longest side of the pattern texture (3MF --colour texture, OBJ), px.
+    #[arg(long, value_name = "PX", default_value_t = colour_args::TEXTURE_PX)]
+    pub texture_px: usize,
     /// Check the solid against this printer profile before writing and
     /// refuse (exit 1, with the report) when it fails.
     #[arg(long)]
@@ -81,39 +100,61 @@ pub struct GenerateArgs {
     pub report: Option<PathBuf>,
 }
 
+/// Every file `generate` writes for `out`.
+fn outputs(format: MeshFormat, out: &Path) -> Vec<PathBuf> {
+    let mut all = vec![out.to_path_buf()];
+    if format == MeshFormat::Obj {
+        let (mtl, png) = obj::companion_paths(out);
+        all.extend([mtl, png]);
+    }
+    all
+}
+
 pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
     let out = &args.output;
-    match out.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("stl") => {}
-        _ => bail!(shellprint::Error::spec(
-            "--output",
-            format!("{}: only .stl is written by generate", out.display())
-        )),
-    }
-    if args.shell.spec.as_deref() == Some(out.as_path()) {
+    let Some(format) = MeshFormat::from_path(out) else {
+        let names: Vec<String> = MeshFormat::ALL
+            .iter()
+            .map(|(_, e)| format!(".{e}"))
+            .collect();
         bail!(shellprint::Error::spec(
             "--output",
-            "would overwrite the spec itself"
+            format!(
+                "{}: give a file ending in {}",
+                out.display(),
+                names.join(", ")
+            )
         ));
-    }
-    if out.exists() && !args.overwrite {
+    };
+    if args.colour.filaments.is_some() && format != MeshFormat::ThreeMf {
         bail!(shellprint::Error::spec(
-            "--output",
-            format!("{} exists; pass --overwrite to replace it", out.display())
+            "--filaments",
+            "multi-material paint is written into 3MF only (-o NAME.3mf)"
         ));
     }
+    colour_args::check_outputs(
+        &outputs(format, out),
+        args.shell.spec.as_deref(),
+        args.overwrite,
+    )?;
     let spec = args.shell.spec()?;
+    let pattern = if format.has_colour() {
+        args.colour.pattern_spec(&spec)?
+    } else {
+        None
+    };
     let started = Instant::now();
     let solid = prepare::build(&spec)?;
+    let mut profile = None;
     let (spec, solid) = match &args.profile {
         None => (spec, solid),
         Some(name) => {
-            let profile = shellprint::printer::load(name)?;
+            let p = shellprint::printer::load(name)?;
             let policy = Policy {
                 fix: args.fix,
                 force: args.force,
             };
-            let checked = prepare::check_and_fix(spec, solid, &profile, policy)?;
+            let checked = prepare::check_and_fix(spec, solid, &p, policy)?;
             for note in &checked.notes {
                 outln!("{note}");
             }
@@ -126,22 +167,127 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
                 Verdict::Pass => {}
                 Verdict::Forced => outln!(
                     "--force: writing the file although it fails the {} check",
-                    profile.name
+                    p.name
                 ),
                 Verdict::Refused { hint } => {
                     outln!(
                         "not written: the shell fails the {} check{hint}; --force writes it anyway",
-                        profile.name
+                        p.name
                     );
                     return Ok(ExitCode::from(crate::exit::FAILURE));
                 }
             }
+            profile = Some(p);
             (checked.spec, checked.solid)
         }
     };
-    shellprint::mesh::io::stl::write_stl(&solid.mesh, out)?;
+    let mut solid = solid;
+    let filaments = match format {
+        MeshFormat::ThreeMf => args.colour.filament_count(profile.as_ref()),
+        _ => None,
+    };
+    let coloured = colour_args::colour(
+        &mut solid.mesh,
+        &spec,
+        pattern.as_ref(),
+        filaments,
+        args.texture_px,
+    )?;
+    let paint_for = args
+        .paint_for
+        .or_else(|| {
+            profile
+                .as_ref()
+                .and_then(|p| p.multi_material)
+                .map(|m| m.slicer.into())
+        })
+        .unwrap_or(PaintFor::Prusa);
+    write_output(
+        format,
+        &solid.mesh,
+        &spec,
+        coloured.as_ref().map(|c| &c.0),
+        args,
+        paint_for,
+        out,
+    )?;
     print_summary(&spec, &solid, out, started.elapsed().as_secs_f64())?;
+    if format.has_colour() {
+        match &coloured {
+            None => outln!(
+                "  no pattern (the shell names none; --pattern NAME|FILE lays one): geometry only"
+            ),
+            Some((c, label)) => {
+                let how = match format {
+                    MeshFormat::ThreeMf => match args.colour_kind {
+                        ColourKind::Vertex => "a colour per vertex".to_string(),
+                        ColourKind::Texture => format!(
+                            "a {} × {} px texture",
+                            c.texture.image.width, c.texture.image.height
+                        ),
+                        ColourKind::None => "no colour (--colour none)".to_string(),
+                    },
+                    MeshFormat::Obj => format!(
+                        "a {} × {} px texture and vertex colours",
+                        c.texture.image.width, c.texture.image.height
+                    ),
+                    _ => "a colour per vertex".to_string(),
+                };
+                outln!("  pattern: {label}, as {how}");
+                if let Some(f) = &c.filament_colours {
+                    let hex: Vec<String> = f
+                        .iter()
+                        .map(|&x| shellprint::mesh::io::text::hex_colour(x))
+                        .collect();
+                    outln!(
+                        "  painted onto {} filaments for {}: {}",
+                        f.len(),
+                        paint_for.label(),
+                        hex.join(" ")
+                    );
+                }
+            }
+        }
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+fn write_output(
+    format: MeshFormat,
+    mesh: &shellprint::mesh::Mesh,
+    spec: &ShellSpec,
+    colouring: Option<&Colouring>,
+    args: &GenerateArgs,
+    paint_for: PaintFor,
+    out: &Path,
+) -> Result<()> {
+    let title = spec.name.as_deref().unwrap_or("shell");
+    match format {
+        MeshFormat::Stl => stl::write_stl(mesh, out)?,
+        MeshFormat::Ply => ply::write_ply(mesh, out)?,
+        MeshFormat::Vrml => vrml::write_vrml(mesh, title, out)?,
+        MeshFormat::Obj => obj::write_obj(mesh, colouring.map(|c| &c.texture.image), out)?,
+        MeshFormat::ThreeMf => {
+            let mut opts = ThreeMfOptions::new(title);
+            if let Some(c) = colouring {
+                opts.colour = match args.colour_kind {
+                    ColourKind::Vertex => Colour3mf::Vertex,
+                    ColourKind::Texture => Colour3mf::Texture {
+                        image: &c.texture.image,
+                        wrap_u: c.texture.wrap_u,
+                    },
+                    ColourKind::None => Colour3mf::None,
+                };
+                opts.paint = c.filament_colours.as_deref().map(|f| Paint3mf {
+                    filament_colours: f,
+                    prusa: paint_for.prusa(),
+                    bambu: paint_for.bambu(),
+                });
+            }
+            threemf::write_3mf(mesh, &opts, out)?;
+        }
+    }
+    Ok(())
 }
 
 pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) -> Result<()> {

@@ -6,10 +6,12 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod check;
+mod colour_args;
 mod generate;
 mod out;
 mod pattern;
 mod presets;
+mod preview;
 mod send;
 
 #[derive(Parser)]
@@ -37,6 +39,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Simulate a pigmentation pattern and write it as a PNG.
     Pattern(pattern::PatternArgs),
+    /// Draw a shell (with its pattern) or a mesh file as a PNG.
+    Preview(Box<preview::PreviewArgs>),
 }
 
 /// Exit codes, as documented in the README.
@@ -70,6 +74,7 @@ fn main() -> ExitCode {
         Command::Ports => send::ports(),
         Command::Check(args) => check::run(&args),
         Command::Pattern(args) => pattern::run(args),
+        Command::Preview(args) => preview::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -2,7 +2,7 @@
 //! PNG (aperture along x, growth along y), optionally the raw field as TSV.
 
 use clap::Args;
-use shellprint::pattern::{self, ColourMap, PatternSpec, SurfacePattern, output};
+use shellprint::pattern::{self, ColourMap, SurfacePattern, output};
 use shellprint::shell::spec::ShellSpec;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -18,6 +18,9 @@ pub struct PatternArgs {
     /// Output PNG.
     #[arg(short, long)]
     output: PathBuf,
+    /// Replace the output file(s) if they exist.
+    #[arg(long)]
+    overwrite: bool,
     /// Also write the pigment (activator) field: one row per time step,
     /// tab-separated.
     #[arg(long)]
@@ -33,6 +36,9 @@ pub struct PatternArgs {
 }
 
 pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
+    let mut outputs = vec![args.output.clone()];
+    outputs.extend(args.raw.clone());
+    crate::colour_args::check_outputs(&outputs, args.spec.as_deref(), args.overwrite)?;
     let shell_spec = match &args.shell {
         Some(shell) if Path::new(shell).is_file() => Some(ShellSpec::load(Path::new(shell))?),
         Some(shell) => Some(shellprint::shell::presets::shell_preset(shell)?),
@@ -40,18 +46,8 @@ pub fn run(args: PatternArgs) -> anyhow::Result<ExitCode> {
     };
     let mut spec = match (&args.preset, &args.spec) {
         (Some(name), _) => pattern::preset(name)?,
-        (None, Some(path)) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| shellprint::Error::io(path.clone(), e))?;
-            let mut spec = PatternSpec::from_toml_str(&text, &path.display().to_string())?;
-            // An image named in a spec file is found beside that file.
-            if let pattern::Model::Image(m) = &mut spec.model
-                && let Some(dir) = path.parent().filter(|_| Path::new(&m.path).is_relative())
-            {
-                m.path = dir.join(&m.path).display().to_string();
-            }
-            spec
-        }
+        // An image named in a spec file is found beside that file.
+        (None, Some(path)) => crate::colour_args::load_pattern_file(path)?,
         // `--shell` alone: the shell's own `[pattern]`.
         (None, None) => match shell_spec.as_ref().and_then(|s| s.pattern.clone()) {
             Some(p) => p,
