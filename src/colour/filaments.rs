@@ -1,7 +1,7 @@
 //! The pattern quantised to N filaments for multi-material FDM: N colours
 //! chosen from the texture by k-means (deterministic: seeded with the most
 //! common colour, then farthest-first), and each triangle given the filament
-//! nearest to the pattern at its centroid.
+//! nearest to the mean of its vertex colours.
 
 use super::texture::PatternTexture;
 use crate::error::{Error, Result};
@@ -13,22 +13,23 @@ pub const MAX_FILAMENTS: usize = 16;
 /// Lloyd iterations at most (the histogram converges in a handful).
 const KMEANS_ROUNDS: usize = 64;
 
-/// Perceptual-ish distance between sRGB colours ("redmean" weighting).
-pub fn colour_distance2(a: [u8; 3], b: [u8; 3]) -> f64 {
-    let r = (a[0] as f64 + b[0] as f64) / 2.0;
-    let d = [0, 1, 2].map(|c| a[c] as f64 - b[c] as f64);
+/// Perceptual-ish squared distance between sRGB colours ("redmean"
+/// weighting), on unrounded channel values.
+pub fn colour_distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let r = (a[0] + b[0]) / 2.0;
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     (2.0 + r / 256.0) * d[0] * d[0] + 4.0 * d[1] * d[1] + (2.0 + (255.0 - r) / 256.0) * d[2] * d[2]
 }
 
-fn dist2_f(a: [f64; 3], b: [u8; 3]) -> f64 {
-    colour_distance2(a.map(|x| x.round().clamp(0.0, 255.0) as u8), b)
+fn f(c: [u8; 3]) -> [f64; 3] {
+    c.map(f64::from)
 }
 
 /// Index of the colour in `palette` nearest to `c`.
-pub fn nearest(palette: &[[u8; 3]], c: [u8; 3]) -> usize {
+pub fn nearest(palette: &[[u8; 3]], c: [f64; 3]) -> usize {
     let mut best = (f64::INFINITY, 0);
     for (i, &p) in palette.iter().enumerate() {
-        let d = colour_distance2(p, c);
+        let d = colour_distance2(f(p), c);
         if d < best.0 {
             best = (d, i);
         }
@@ -69,7 +70,7 @@ pub fn choose_palette(texture: &PatternTexture, n: usize) -> Result<Vec<[u8; 3]>
         for (i, &(c, w)) in hist.iter().enumerate() {
             let d = centres
                 .iter()
-                .map(|&m| dist2_f(m, c))
+                .map(|&m| colour_distance2(m, f(c)))
                 .fold(f64::INFINITY, f64::min);
             let score = d * (w as f64).sqrt();
             if score > best {
@@ -84,7 +85,7 @@ pub fn choose_palette(texture: &PatternTexture, n: usize) -> Result<Vec<[u8; 3]>
         for (a, &(c, _)) in assign.iter_mut().zip(&hist) {
             let mut best = (f64::INFINITY, 0);
             for (k, &m) in centres.iter().enumerate() {
-                let d = dist2_f(m, c);
+                let d = colour_distance2(m, f(c));
                 if d < best.0 {
                     best = (d, k);
                 }
@@ -123,19 +124,23 @@ pub fn choose_palette(texture: &PatternTexture, n: usize) -> Result<Vec<[u8; 3]>
         .collect())
 }
 
-/// Each triangle's filament (0-based): the nearest palette colour to the
-/// texture at the centroid of its corners' texture coordinates.
+/// Each triangle's filament (0-based): the palette colour nearest to the
+/// mean of its vertices' colours.
 pub fn assign_triangles(
-    texture: &PatternTexture,
-    corner_uvs: &[[f32; 2]],
+    triangles: &[[u32; 3]],
+    colours: &[[u8; 3]],
     palette: &[[u8; 3]],
 ) -> Vec<u32> {
-    corner_uvs
-        .par_chunks_exact(3)
-        .map(|c| {
-            let u = (c[0][0] as f64 + c[1][0] as f64 + c[2][0] as f64) / 3.0;
-            let v = (c[0][1] as f64 + c[1][1] as f64 + c[2][1] as f64) / 3.0;
-            nearest(palette, texture.sample([u, v])) as u32
+    triangles
+        .par_iter()
+        .map(|t| {
+            let mut mean = [0.0; 3];
+            for &v in t {
+                for (m, &c) in mean.iter_mut().zip(&colours[v as usize]) {
+                    *m += c as f64 / 3.0;
+                }
+            }
+            nearest(palette, mean) as u32
         })
         .collect()
 }

@@ -93,8 +93,11 @@ pub fn colour_mesh(
         None => None,
         Some(n) => {
             let palette = filaments::choose_palette(&texture, n)?;
-            mesh.attributes.materials =
-                Some(filaments::assign_triangles(&texture, &corners, &palette));
+            mesh.attributes.materials = Some(filaments::assign_triangles(
+                &mesh.triangles,
+                &colours,
+                &palette,
+            ));
             Some(palette)
         }
     };

@@ -65,8 +65,18 @@ impl PatternTexture {
 
     /// Texture coordinates (3MF convention: v up from the bottom edge) of
     /// pattern coordinates `u ∈ [0, 1]` and fractional `row`.
+    /// Without wrapping, coordinates stay between the outermost texel
+    /// centres, where clamped and repeating sampling agree (OBJ has no tile
+    /// style, and most viewers repeat).
     pub fn uv(&self, u: f64, row: f64) -> [f64; 2] {
-        [u, 1.0 - (row + 0.5) / self.rows as f64]
+        let (w, h) = (self.image.width as f64, self.image.height as f64);
+        let u = if self.wrap_u {
+            u
+        } else {
+            u.clamp(0.5 / w, 1.0 - 0.5 / w)
+        };
+        let v = 1.0 - (row + 0.5) / self.rows as f64;
+        [u, v.clamp(0.5 / h, 1.0 - 0.5 / h)]
     }
 
     /// Bilinear sample at `uv` as the 3MF Materials extension defines it:
