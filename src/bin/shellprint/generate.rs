@@ -37,9 +37,15 @@ pub struct ShellArgs {
     /// Chord tolerance of the tessellation, in mm (overrides the spec).
     #[arg(long, value_name = "MM")]
     pub tolerance: Option<f64>,
-    /// Refuse meshes with more triangles than this (overrides the spec).
+    /// Most triangles in the mesh (overrides the spec; default 1 000 000, a
+    /// service bureau's limit): a finer mesh is drawn at a coarser tolerance
+    /// (up to 0.25 mm) so that it fits, and the summary says so.
     #[arg(long, value_name = "N")]
     pub max_triangles: Option<u64>,
+    /// Keep the tolerance as given: refuse a mesh over --max-triangles
+    /// rather than coarsen it.
+    #[arg(long)]
+    pub exact_tolerance: bool,
 }
 
 impl ShellArgs {
@@ -50,6 +56,7 @@ impl ShellArgs {
             inner_turns: self.inner_turns,
             chord_tol_mm: self.tolerance,
             max_triangles: self.max_triangles,
+            coarsen: self.exact_tolerance.then_some(false),
         }
     }
 
@@ -304,36 +311,47 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
         solid.mesh.signed_volume() / 1000.0,
         out.display()
     );
+    let megabytes = shellprint::mesh::io::stl::binary_stl_bytes(&solid.mesh) as f64 / 1e6;
     outln!(
-        "  {} rows along growth × {} points around the aperture",
+        "  {} rows along growth × {} points around the aperture; binary STL {megabytes:.1} MB",
         solid.rows,
         solid.loop_len
     );
-    match &solid.cavity {
+    if solid.chord_tol_mm > spec.mesh.chord_tol_mm {
+        outln!(
+            "  chord tolerance {:.3} mm (asked {} mm) to stay within {} triangles",
+            solid.chord_tol_mm,
+            spec.mesh.chord_tol_mm,
+            spec.mesh.max_triangles
+        );
+    } else {
+        outln!("  chord tolerance {} mm", solid.chord_tol_mm);
+    }
+    match solid.cavity() {
         Some(c) => outln!(
             "  wall {:.2} mm; cavity over the last {:.2} turns (solid towards the apex)",
-            solid.thickness_mm,
+            solid.thickness_mm(),
             c.turns
         ),
         None => outln!(
             "  wall {:.2} mm does not fit inside the aperture anywhere: the shell is solid",
-            solid.thickness_mm
+            solid.thickness_mm()
         ),
     }
-    if solid.apex_point {
+    if solid.apex_point() {
         outln!("  the apex has zero radius: closed in a point");
     }
-    if solid.overlap.any() {
-        let from = solid
-            .overlap
+    let overlap = solid.overlap();
+    if overlap.any() {
+        let from = overlap
             .first_theta
             .map(|t| format!(" from turn {:.1}", t / std::f64::consts::TAU))
             .unwrap_or_default();
         outln!(
             "  whorls overlap in {} of {} sampled rows{from} (up to {:.0}% of a loop): one closed surface, self-intersecting there",
-            solid.overlap.overlapping_rows,
-            solid.overlap.sampled_rows,
-            100.0 * solid.overlap.max_fraction
+            overlap.overlapping_rows,
+            overlap.sampled_rows,
+            100.0 * overlap.max_fraction
         );
     }
     Ok(())
