@@ -3,7 +3,8 @@
 //! vertices carry interpolated parameters) colour the same way.
 //!
 //! Which part of the pattern each sheet shows:
-//! - outer wall, apex cap, derived vertices: the pattern at (s, θ);
+//! - outer wall, apex and lip caps, derived vertices: the pattern at (s, θ);
+//! - the middle of an inner round join: the pattern at its corner's (s, θ);
 //! - inner wall and cavity cap: the pattern at the same (s, θ), i.e. at the
 //!   nearest point of the outer wall (the wall is offset along the normal),
 //!   as in a shell whose pigment shows through at the lip;
@@ -22,7 +23,13 @@ pub fn pattern_coords(pattern: &SurfacePattern, p: VertexParam) -> (f64, f64) {
             let (s0, s1) = pattern.s_range();
             s1 + p.s.clamp(0.0, 1.0) * (s0 - s1)
         }
-        Sheet::Outer | Sheet::Inner | Sheet::ApexCap | Sheet::InnerCap | Sheet::Derived => p.s,
+        Sheet::Outer
+        | Sheet::Inner
+        | Sheet::InnerJoint
+        | Sheet::ApexCap
+        | Sheet::InnerCap
+        | Sheet::LipCap
+        | Sheet::Derived => p.s,
     };
     pattern.coords(s, p.theta)
 }
@@ -57,7 +64,12 @@ pub fn corner_uvs(
     wrap_u: bool,
 ) -> Vec<[f32; 2]> {
     use rayon::prelude::*;
-    let is_centre = |v: u32| matches!(params[v as usize].sheet, Sheet::ApexCap | Sheet::InnerCap);
+    let is_centre = |v: u32| {
+        matches!(
+            params[v as usize].sheet,
+            Sheet::ApexCap | Sheet::InnerCap | Sheet::LipCap
+        )
+    };
     triangles
         .par_iter()
         .flat_map_iter(|t| {
