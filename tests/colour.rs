@@ -3,7 +3,7 @@
 //! package structure), vertex colours against the pattern's own lookup,
 //! multi-material paint decoded with printing.md's table, PLY/VRML/OBJ
 //! structure. Independent programs (lib3mf, trimesh, PrusaSlicer) check the
-//! same files in `scripts/check_colour_outputs.py`, run by `.ci/run`.
+//! same files in `scripts/check_colour_outputs.py` (through `scripts/check_colour_outputs.sh`), run by `.ci/run`.
 
 mod colour_support;
 
