@@ -79,7 +79,9 @@ fn main() {
         wrap_u: c.texture.wrap_u,
     };
     let tpath = dir.join("shellprint-bench-texture.3mf");
-    time("3MF, texture", 3, || write_3mf(&mesh, &topts, &tpath).unwrap());
+    time("3MF, texture", 3, || {
+        write_3mf(&mesh, &topts, &tpath).unwrap()
+    });
     let p = dir.join("shellprint-bench.ply");
     time("PLY", 3, || ply::write_ply(&mesh, &p).unwrap());
     let p = dir.join("shellprint-bench.wrl");

@@ -100,8 +100,8 @@ pub fn choose_palette(texture: &PatternTexture, n: usize) -> Result<Vec<[u8; 3]>
         }
         let mut sum = vec![([0.0f64; 3], 0u64); n];
         for (&k, &(c, w)) in assign.iter().zip(&hist) {
-            for ch in 0..3 {
-                sum[k].0[ch] += c[ch] as f64 * w as f64;
+            for (acc, &ch) in sum[k].0.iter_mut().zip(&c) {
+                *acc += ch as f64 * w as f64;
             }
             sum[k].1 += w;
         }

@@ -77,8 +77,8 @@ pub fn corner_uvs(
             let rim: Vec<usize> = (0..3).filter(|&k| !is_centre(t[k])).collect();
             if wrap_u && let Some(&first) = rim.first() {
                 let u0 = c[first][0];
-                for k in 0..3 {
-                    c[k][0] += (u0 - c[k][0]).round();
+                for corner in &mut c {
+                    corner[0] += (u0 - corner[0]).round();
                 }
             }
             if rim.len() < 3 && !rim.is_empty() {
