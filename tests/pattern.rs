@@ -1204,6 +1204,7 @@ mod cli {
                 "-o",
             ])
             .arg(&png)
+            .arg("--overwrite")
             .output()
             .unwrap();
         assert_eq!(bad.status.code(), Some(2));
@@ -1235,6 +1236,7 @@ mod cli {
             .arg(&spec)
             .arg("-o")
             .arg(&png)
+            .arg("--overwrite")
             .output()
             .unwrap();
         assert_eq!(bad.status.code(), Some(2));
@@ -1255,6 +1257,7 @@ mod cli {
             .arg(&spec)
             .arg("-o")
             .arg(&png)
+            .arg("--overwrite")
             .output()
             .unwrap();
         assert_eq!(bad.status.code(), Some(2));
@@ -1265,6 +1268,7 @@ mod cli {
         let unknown = shellprint()
             .args(["pattern", "--preset", "no-such", "-o"])
             .arg(&png)
+            .arg("--overwrite")
             .output()
             .unwrap();
         assert_eq!(unknown.status.code(), Some(2));
