@@ -6,11 +6,13 @@
 
 pub mod atomic;
 pub mod check;
+pub mod colour;
 pub mod error;
 pub mod gcode;
 pub mod mesh;
 pub mod pattern;
 pub mod prepare;
+pub mod preview;
 pub mod printer;
 pub mod render;
 pub mod send;
