@@ -417,13 +417,16 @@ fn mid_print_reset_then_the_printed_resume_command_finishes_the_job() {
         );
         assert!(from > 100, "resume point {from} is needlessly early");
         for (e, l) in completed_job.iter().zip(&job.lines) {
-            assert_eq!(e.command, l.text);
+            assert_eq!(e.command, l.text());
         }
 
         // Run 2: handshake, preamble that re-heats, homes X/Y and restores Z/E/fan, then the rest once.
         let all_cmds = numbered_commands(run2);
         let cmds = after_handshake(&all_cmds);
-        let pre = resume::preamble(&job, from);
+        let pre: Vec<String> = resume::preamble(&job, from)
+            .iter()
+            .map(|c| c.to_string())
+            .collect();
         assert_eq!(cmds[..pre.len()], pre[..]);
         for must in ["M190 S60", "M109 S205", "G28 X Y", "M83", "M106 S255"] {
             assert!(
@@ -434,10 +437,10 @@ fn mid_print_reset_then_the_printed_resume_command_finishes_the_job() {
         let z = resume::state_before(&job, from).logical_mm[2];
         assert!(z > 0.1, "resume height {z}");
         assert!(
-            pre.contains(&format!("G92 Z{}", (z * 1e5).round() / 1e5)),
+            pre.contains(&format!("G92 Z{}", (z * 1e3).round() / 1e3)),
             "{pre:?}"
         );
-        let rest: Vec<&str> = job.lines[from..].iter().map(|l| l.text.as_str()).collect();
+        let rest: Vec<String> = job.lines[from..].iter().map(|l| l.text()).collect();
         assert_eq!(cmds[pre.len()..], rest[..]);
     });
 }

@@ -70,3 +70,30 @@ mod tests {
         assert_eq!(unframe("G1 X1"), None);
     }
 }
+
+#[cfg(test)]
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn any_single_byte_change_breaks_the_checksum(
+            n in 0i64..1_000_000,
+            cmd in "[ -)+-~]{1,60}",
+            pos in 0usize..1000,
+            byte in 0x20u8..0x7f,
+        ) {
+            let cmd = cmd.trim();
+            prop_assume!(!cmd.is_empty());
+            let framed = frame(n, cmd);
+            prop_assert_eq!(unframe(&framed), Some((n, cmd)));
+            let mut bytes = framed.clone().into_bytes();
+            let i = pos % bytes.len();
+            prop_assume!(bytes[i] != byte);
+            bytes[i] = byte;
+            let changed = String::from_utf8(bytes).unwrap();
+            prop_assert_ne!(unframe(&changed), Some((n, cmd)));
+        }
+    }
+}

@@ -1,8 +1,8 @@
 //! Pre-flight lint: everything wrong with a G-code file that can be known
 //! before the first byte goes to the printer.
 
+use super::command::{self, Command};
 use super::frame::framed_len;
-use super::line::{self, GcodeLine, ParseError};
 use super::state::MachineState;
 use crate::error::Error;
 use std::fmt;
@@ -97,13 +97,18 @@ impl MachineLimits {
 pub struct JobLine {
     /// 1-based line number in the file.
     pub file_line: usize,
-    pub cmd: GcodeLine,
-    /// Canonical text (what goes between `N<n> ` and `*`).
-    pub text: String,
+    pub cmd: Command,
     /// Layer this line belongs to (0 = before the first layer).
     pub layer: u32,
     /// Estimated duration from feedrates, s.
     pub duration_s: f64,
+}
+
+impl JobLine {
+    /// What goes between `N<n> ` and `*`.
+    pub fn text(&self) -> String {
+        self.cmd.to_string()
+    }
 }
 
 /// A linted job, ready to send.
@@ -177,18 +182,45 @@ impl LintReport {
     }
 }
 
-fn layer_marker(raw: &str) -> Option<Option<u32>> {
-    let c = raw.find(';').map(|i| raw[i + 1..].trim())?;
-    if let Some(n) = c.strip_prefix("LAYER:") {
-        return n.trim().parse().ok().map(Some);
+/// Splits `raw` into the command part and the comment after `;`.
+fn split_comment(raw: &str) -> (&str, Option<&str>) {
+    match raw.find(';') {
+        Some(i) => (&raw[..i], Some(&raw[i + 1..])),
+        None => (raw, None),
     }
-    (c == "LAYER_CHANGE").then_some(None)
+}
+
+/// Removes a line number `N<n> ` and a checksum `*<cs>` the file brought along.
+fn strip_framing(body: &str) -> (&str, bool) {
+    let mut s = body.trim();
+    let mut framed = false;
+    if let Some(rest) = s.strip_prefix(['N', 'n']) {
+        let digits = rest
+            .find(|c: char| !(c.is_ascii_digit() || c == '-'))
+            .unwrap_or(rest.len());
+        if digits > 0 {
+            s = rest[digits..].trim_start();
+            framed = true;
+        }
+    }
+    if let Some(i) = s.rfind('*') {
+        if s[i + 1..].trim().bytes().all(|b| b.is_ascii_digit()) {
+            s = s[..i].trim_end();
+            framed = true;
+        }
+    }
+    (s, framed)
 }
 
 /// Lints G-code `text` against `limits`. Never fails: problems are collected.
 pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
     let mut report = LintReport::default();
-    let has_layer_comments = text.lines().any(|l| layer_marker(l).is_some());
+    let marker = |raw: &str| {
+        let (body, c) = split_comment(raw);
+        c.filter(|_| body.trim().is_empty())
+            .and_then(|c| Command::Comment(c.trim().to_string()).layer_marker())
+    };
+    let has_layer_comments = text.lines().any(|l| marker(l).is_some());
     let total_lines = text.lines().count();
     let max_n = (total_lines + LINE_NUMBER_HEADROOM) as i64;
     let mut state = MachineState::default();
@@ -202,7 +234,7 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
             raw = r;
             cr += 1;
         }
-        match layer_marker(raw) {
+        match marker(raw) {
             Some(Some(n)) => layer = n,
             Some(None) => layer += 1,
             None => {}
@@ -211,26 +243,19 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
             file_line,
             message: m,
         };
-        let cmd = match line::parse(raw) {
+        let (body, framed) = strip_framing(split_comment(raw).0);
+        let cmd = match command::parse(body) {
             Ok(Some(c)) => c,
             Ok(None) => continue,
             Err(e) => {
-                let m = match e {
-                    ParseError::Control(b) => format!("control character {b:#04x}"),
-                    ParseError::NonAscii(_) => {
-                        "non-ASCII character (Marlin reads bytes, not UTF-8)".into()
-                    }
-                    e => e.to_string(),
-                };
-                report.problems.push(problem(m));
+                report.problems.push(problem(e.to_string()));
                 continue;
             }
         };
         let canonical = cmd.to_string();
-        let stripped = line::strip_comment(raw);
-        if stripped.starts_with(['N', 'n']) {
+        if framed {
             renumbered += 1;
-        } else if stripped != canonical {
+        } else if raw.trim() != canonical {
             rewritten += 1;
         }
         let len = framed_len(max_n, &canonical);
@@ -239,9 +264,8 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
                 "{len} bytes with line number and checksum; Marlin takes at most {MAX_FRAMED_BYTES}"
             )));
         }
-        let c = cmd.code;
         let temp = cmd.get('S').or(cmd.get('R'));
-        if c.is('M', 104) || c.is('M', 109) {
+        if cmd.is('M', 104) || cmd.is('M', 109) {
             if let Some(t) = temp {
                 if t > limits.max_hotend_c || t < 0.0 {
                     report.problems.push(problem(format!(
@@ -251,7 +275,7 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
                 }
             }
         }
-        if c.is('M', 140) || c.is('M', 190) {
+        if cmd.is('M', 140) || cmd.is('M', 190) {
             if let Some(t) = temp {
                 if t > limits.max_bed_c || t < 0.0 {
                     report.problems.push(problem(format!(
@@ -282,7 +306,6 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
         report.job.lines.push(JobLine {
             file_line,
             cmd,
-            text: canonical,
             layer,
             duration_s: eff.duration_s,
         });

@@ -2,7 +2,7 @@
 //! position, temperatures, fan, feedrate), tracked line by line. Used by the
 //! lint (moves outside the bed), the time estimate and resume.
 
-use super::line::GcodeLine;
+use super::command::Command;
 
 const AXES: [char; 4] = ['X', 'Y', 'Z', 'E'];
 
@@ -56,9 +56,9 @@ impl MachineState {
     }
 
     /// Applies one command and returns what it did.
-    pub fn apply(&mut self, l: &GcodeLine) -> Effect {
+    pub fn apply(&mut self, l: &Command) -> Effect {
         let mut eff = Effect::default();
-        let c = l.code;
+        let Some(c) = l.code() else { return eff };
         if l.is_move() {
             if let Some(f) = l.get('F') {
                 if f > 0.0 {
@@ -137,7 +137,7 @@ impl MachineState {
 
 #[cfg(test)]
 mod tests {
-    use super::super::line::parse;
+    use super::super::command::parse;
     use super::*;
 
     fn run(lines: &[&str]) -> MachineState {

@@ -11,11 +11,16 @@ pub mod session;
 pub use protocol::{Event, Origin, Outcome, Protocol, ProtocolOptions, Stats, Temps, Timeouts};
 pub use session::{Control, SendError, list_ports, open_port, run_session};
 
+use crate::gcode::command::{Command, Move, Positioning};
 use crate::gcode::lint::{Job, MachineLimits};
 use crate::gcode::resume;
 
 /// Lift before parking on cancel, mm.
 pub const CANCEL_LIFT_MM: f64 = 10.0;
+/// Feedrate of the cancel lift, mm/min.
+pub const CANCEL_Z_FEED_MM_MIN: f64 = 600.0;
+/// Feedrate of the park move, mm/min.
+pub const CANCEL_TRAVEL_FEED_MM_MIN: f64 = 3000.0;
 /// Resend ratio above which the end report gives advice.
 pub const ADVICE_RESEND_RATIO: f64 = 0.05;
 
@@ -26,8 +31,8 @@ pub fn job_stream(job: &Job, from: usize) -> Vec<(String, Origin)> {
     if from > 0 {
         out.extend(
             resume::preamble(job, from)
-                .into_iter()
-                .map(|t| (t, Origin::Extra)),
+                .iter()
+                .map(|c| (c.to_string(), Origin::Extra)),
         );
     }
     out.extend(
@@ -35,22 +40,40 @@ pub fn job_stream(job: &Job, from: usize) -> Vec<(String, Origin)> {
             .iter()
             .enumerate()
             .skip(from)
-            .map(|(i, l)| (l.text.clone(), Origin::Job(i))),
+            .map(|(i, l)| (l.text(), Origin::Job(i))),
     );
     out
 }
 
 /// What a cancel sends: heaters off, fan off, lift, park at the front, motors off.
-pub fn cancel_sequence(limits: &MachineLimits) -> Vec<String> {
+pub fn cancel_sequence(limits: &MachineLimits) -> Vec<Command> {
+    let off = |heater| Command::SetTemperature {
+        heater,
+        target_c: 0.0,
+        wait: false,
+    };
     vec![
-        "M104 S0".into(),
-        "M140 S0".into(),
-        "M107".into(),
-        "G91".into(),
-        format!("G1 Z{CANCEL_LIFT_MM} F600"),
-        "G90".into(),
-        format!("G1 X0 Y{} F3000", limits.bed_y_mm),
-        "M84".into(),
+        off(crate::gcode::Heater::Hotend),
+        off(crate::gcode::Heater::Bed),
+        Command::FanOff { index: 0 },
+        Command::Positioning(Positioning::Relative),
+        Command::Move(Move {
+            z: Some(CANCEL_LIFT_MM),
+            f: Some(CANCEL_Z_FEED_MM_MIN),
+            ..Move::G1
+        }),
+        Command::Positioning(Positioning::Absolute),
+        Command::Move(Move {
+            x: Some(0.0),
+            y: Some(limits.bed_y_mm),
+            f: Some(CANCEL_TRAVEL_FEED_MM_MIN),
+            ..Move::G1
+        }),
+        Command::Other(crate::gcode::command::Other {
+            code: crate::gcode::command::Code::new('M', 84),
+            words: Vec::new(),
+            text: None,
+        }),
     ]
 }
 
@@ -95,6 +118,12 @@ mod tests {
         assert_eq!(from, 4);
         let s = job_stream(&job, from);
         let pre = resume::preamble(&job, from);
+        assert!(
+            s[..pre.len()]
+                .iter()
+                .zip(&pre)
+                .all(|((t, _), c)| *t == c.to_string())
+        );
         assert_eq!(s.len(), pre.len() + 2);
         assert!(s[..pre.len()].iter().all(|(_, o)| *o == Origin::Extra));
         assert_eq!(s[pre.len()], ("G1 Z0.4".to_string(), Origin::Job(4)));

@@ -22,8 +22,8 @@
 //!   the sender guarantees at least once: the job is only done when its last
 //!   line is confirmed, re-sending it if its `ok` was lost.
 
+use crate::gcode::command::{Command, parse};
 use crate::gcode::frame::frame;
-use crate::gcode::line::{GcodeLine, parse};
 use std::collections::VecDeque;
 
 /// Timer settings, s. `scaled` divides them all, for a mock printer running
@@ -89,9 +89,11 @@ impl Timeouts {
     }
 
     /// How long the `ok` for `cmd` may take.
-    pub fn allowance_s(&self, cmd: Option<&GcodeLine>) -> f64 {
+    pub fn allowance_s(&self, cmd: Option<&Command>) -> f64 {
         let Some(c) = cmd else { return self.ok_s };
-        let code = c.code;
+        let Some(code) = c.code() else {
+            return self.ok_s;
+        };
         let t = if code.is('G', 28) {
             self.home_s
         } else if code.letter == 'G' && code.number == 29 {
@@ -317,7 +319,7 @@ fn stream_line(text: String, origin: Origin, t: &Timeouts) -> StreamLine {
     let parsed = parse(&text).ok().flatten();
     StreamLine {
         allowance_s: t.allowance_s(parsed.as_ref()),
-        is_m105: parsed.as_ref().is_some_and(|c| c.code.is('M', 105)),
+        is_m105: parsed.as_ref().is_some_and(|c| c.is('M', 105)),
         is_move: parsed.as_ref().is_some_and(|c| c.is_move()),
         text,
         origin,

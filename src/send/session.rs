@@ -1,6 +1,7 @@
 //! Driving the protocol over a serial port (or a pseudo-terminal).
 
 use super::protocol::{Outcome, Protocol};
+use crate::gcode::Command;
 use std::io::Read;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, mpsc};
@@ -124,7 +125,7 @@ pub fn run_session(
     port_name: &str,
     protocol: &mut Protocol,
     control: &Control,
-    cancel: Vec<String>,
+    cancel: Vec<Command>,
     observe: &mut dyn FnMut(&mut Protocol, f64),
 ) -> Result<Outcome, SendError> {
     let io_err = |source| SendError::Io {
@@ -151,7 +152,7 @@ pub fn run_session(
         if interrupts > handled_interrupts {
             handled_interrupts = interrupts;
             if interrupts == 1 {
-                protocol.cancel(cancel.clone());
+                protocol.cancel(cancel.iter().map(|c| c.to_string()).collect());
             } else {
                 protocol.emergency_stop();
             }
