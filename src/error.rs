@@ -16,11 +16,12 @@ pub enum Error {
     #[error("unknown preset `{name}`; run `shellprint presets` to list them")]
     UnknownPreset { name: String },
 
-    #[error("{path}: {source}")]
+    /// The OS error is part of the message, not a separate cause: a chain
+    /// printer (`{:#}`) would otherwise say it twice.
+    #[error("{path}: {error}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
 
     /// The input is valid but the computation cannot produce a sound result
@@ -37,10 +38,10 @@ impl Error {
         }
     }
 
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            error,
         }
     }
 

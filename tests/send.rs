@@ -655,3 +655,120 @@ fn board_that_resets_on_open_is_waited_for() {
         assert_eq!(cmds[1], "M115");
     });
 }
+
+// ----- issue 13: the lint and the command line ----------------------------
+
+fn write_tmp(dir: &tempfile::TempDir, name: &str, body: &str) -> String {
+    let f = dir.path().join(name);
+    std::fs::write(&f, body).unwrap();
+    f.display().to_string()
+}
+
+/// `G0 Y1e9` used to go out as `G0 Y1 E9` with exit 0.
+#[test]
+fn numbers_marlin_cannot_read_exit_2_naming_line_and_word() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_tmp(&dir, "e.gcode", "G90\nG0 Y1e9\nG1 X1e400\n");
+    let (code, out) = shellprint(&["send", &f, "--port", "mock", "--check-only"], 20);
+    assert_eq!(code, 2, "{out}");
+    assert!(out.contains("line 2: `Y1e9` has an exponent"), "{out}");
+    assert!(out.contains("line 3: `X1e400` has an exponent"), "{out}");
+    assert!(!out.contains("fixed"), "{out}");
+}
+
+/// A file's own `M110 N0` made `send --port mock` resend forever (6.1 million
+/// resends in 609 s); with `M110 N-5` every later line was lost and the job
+/// reported as sent. Now the M110 is removed and the job runs, heaters included.
+#[test]
+fn a_files_own_m110_neither_stalls_nor_loses_lines() {
+    bounded(60, || {
+        for m110 in ["M110 N0", "M110 N-5"] {
+            let text = format!("G90\n{m110}\nM104 S200\nM109 S200\nG1 X50 F600\nM400\n");
+            let job = lint(&text, &MachineLimits::default()).job;
+            let mock = start_mock(MockConfig::default(), 100.0);
+            let lines: Vec<String> = job.lines.iter().map(|l| l.text()).collect();
+            let (outcome, _) =
+                send_lines(&mock, lines, scaled_opts(100.0, 0.1), Control::default());
+            assert_eq!(outcome, Outcome::Done, "{m110}");
+            let cmds = numbered_commands(&mock.record());
+            assert_eq!(
+                after_handshake(&cmds),
+                ["G90", "M104 S200", "M109 S200", "G1 X50 F600", "M400"],
+                "{m110}"
+            );
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let f = write_tmp(
+            &dir,
+            "m110.gcode",
+            "G90\nM110 N0\nM104 S200\nM109 S200\nG1 X50 F600\nM400\n",
+        );
+        let (code, out) = shellprint(
+            &[
+                "send",
+                &f,
+                "--port",
+                "mock",
+                "--mock-time-scale",
+                "200",
+                "--timeout-scale",
+                "200",
+            ],
+            40,
+        );
+        assert_eq!(code, 0, "{out}");
+        assert!(out.contains("1 M110 line(s) removed"), "{out}");
+    });
+}
+
+/// `--mock-time-scale inf` grew to 3.9 GB; 0, negative and NaN were accepted.
+#[test]
+fn bad_time_scales_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write_tmp(&dir, "ok.gcode", "G28\n");
+    for opt in ["--timeout-scale", "--mock-time-scale"] {
+        for v in ["0", "-1", "NaN", "inf", "1e300", "x"] {
+            let (code, out) = shellprint(&["send", &f, "--port", "mock", opt, v], 20);
+            assert_eq!(code, 2, "{opt} {v}: {out}");
+            assert!(out.contains(opt), "{opt} {v}: {out}");
+        }
+    }
+}
+
+/// The OS error text was repeated twice in messages.
+#[test]
+fn os_errors_are_said_once() {
+    let (code, out) = shellprint(&["send", "/nonexistent/x.gcode", "--port", "mock"], 20);
+    assert_eq!(code, 2, "{out}");
+    assert_eq!(out.matches("No such file or directory").count(), 1, "{out}");
+}
+
+/// Five `send` options had no help text.
+#[test]
+fn every_send_option_has_help() {
+    let (code, out) = shellprint(&["send", "--help"], 20);
+    assert_eq!(code, 0, "{out}");
+    let lines: Vec<&str> = out.lines().collect();
+    let is_opt = |l: &str| l.trim_start().starts_with('-');
+    let mut checked = 0;
+    for (i, l) in lines.iter().enumerate() {
+        if !is_opt(l) {
+            continue;
+        }
+        let spec_end = l.find("  ").map(|k| k + 2);
+        let inline = l
+            .trim_start()
+            .split_once("  ")
+            .is_some_and(|(_, h)| !h.trim().is_empty());
+        let next = lines
+            .get(i + 1)
+            .is_some_and(|n| !n.trim().is_empty() && !is_opt(n));
+        assert!(
+            inline || next,
+            "no help for `{}` (at {spec_end:?})",
+            l.trim()
+        );
+        checked += 1;
+    }
+    assert!(checked >= 20, "{checked} options in:\n{out}");
+}

@@ -684,7 +684,7 @@ pub struct Line {
 pub enum ReadError {
     #[error("line {line}: {error}")]
     Parse { line: usize, error: ParseError },
-    #[error("after line {line}: {source}")]
+    #[error("after line {line}")]
     Io {
         line: usize,
         #[source]

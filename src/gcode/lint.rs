@@ -98,8 +98,11 @@ pub struct JobLine {
     /// 1-based line number in the file.
     pub file_line: usize,
     pub cmd: Command,
-    /// Layer this line belongs to (0 = before the first layer).
+    /// Layer number as the file counts it (`;LAYER:n`), or the count of Z
+    /// increases when the file has no layer comments; 0 before the first layer.
     pub layer: u32,
+    /// Which layer this is, counting from 1 (0 before the first).
+    pub layer_ordinal: u32,
     /// Estimated duration from feedrates, s.
     pub duration_s: f64,
 }
@@ -115,7 +118,7 @@ impl JobLine {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Job {
     pub lines: Vec<JobLine>,
-    /// Highest layer number seen.
+    /// How many layers the job has.
     pub layers: u32,
 }
 
@@ -129,7 +132,7 @@ impl Job {
         self.lines.iter().position(|l| l.file_line >= file_line)
     }
 
-    /// Index of the first job line of layer `layer`.
+    /// Index of the first job line of layer `layer` (the file's numbering).
     pub fn index_of_layer(&self, layer: u32) -> Option<usize> {
         self.lines.iter().position(|l| l.layer == layer)
     }
@@ -151,7 +154,7 @@ impl fmt::Display for Problem {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct LintReport {
     pub job: Job,
-    /// Changes made because they are safe, said to the user.
+    /// Changes made because they keep every value the firmware reads, said to the user.
     pub fixes: Vec<String>,
     pub problems: Vec<Problem>,
 }
@@ -190,29 +193,64 @@ fn split_comment(raw: &str) -> (&str, Option<&str>) {
     }
 }
 
-/// Removes a line number `N<n> ` and a checksum `*<cs>` the file brought along.
-fn strip_framing(body: &str) -> (&str, bool) {
-    let mut s = body.trim();
+/// What a file's own framing (`N<n> … *<cs>`, as captured from a host's log) was.
+enum Framing<'a> {
+    None(&'a str),
+    /// Line number and/or checksum removed; the checksum, if any, matched.
+    Stripped(&'a str),
+    /// The line's own checksum does not match its text: the file is damaged.
+    BadChecksum(String),
+}
+
+fn strip_framing(body: &str) -> Framing<'_> {
+    let full = body.trim();
+    let mut s = full;
     let mut framed = false;
     if let Some(rest) = s.strip_prefix(['N', 'n']) {
         let digits = rest
             .find(|c: char| !(c.is_ascii_digit() || c == '-'))
             .unwrap_or(rest.len());
-        if digits > 0 {
+        if digits > 0 && rest[..digits].parse::<i64>().is_ok() {
             s = rest[digits..].trim_start();
             framed = true;
         }
     }
     if let Some(i) = s.rfind('*') {
-        if s[i + 1..].trim().bytes().all(|b| b.is_ascii_digit()) {
+        let cs = s[i + 1..].trim();
+        if !cs.is_empty() && cs.bytes().all(|b| b.is_ascii_digit()) {
+            let upto = full.len() - (s.len() - i);
+            let want = super::frame::checksum(&full.as_bytes()[..upto]);
+            if cs.parse::<u16>().ok() != Some(u16::from(want)) {
+                return Framing::BadChecksum(command::quote(&s[i..]));
+            }
             s = s[..i].trim_end();
             framed = true;
         }
     }
-    (s, framed)
+    if framed {
+        Framing::Stripped(s)
+    } else {
+        Framing::None(s)
+    }
+}
+
+/// A number for a message: a few decimals, never hundreds of digits.
+fn show(v: f64) -> String {
+    if v.abs() < 1e9 {
+        command::fixed(v, 3)
+    } else {
+        format!("{v:.3e}")
+    }
 }
 
 /// Lints G-code `text` against `limits`. Never fails: problems are collected.
+///
+/// What is changed (said in `fixes`): CRLF, spacing, case, number format
+/// (`X10.500` → `X10.5`, `+.5` → `0.5`: the same value), a file's own line
+/// numbers and checksums (removed; a checksum that does not match its line is
+/// refused), and `M110` lines (removed: line numbering belongs to the sender,
+/// and a job's `M110` would desynchronise it mid-print). Everything else that
+/// the firmware would read differently or not at all is refused.
 pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
     let mut report = LintReport::default();
     let marker = |raw: &str| {
@@ -224,9 +262,9 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
     let total_lines = text.lines().count();
     let max_n = (total_lines + LINE_NUMBER_HEADROOM) as i64;
     let mut state = MachineState::default();
-    let mut layer = 0u32;
+    let (mut layer, mut ordinal) = (0u32, 0u32);
     let mut max_z = f64::NEG_INFINITY;
-    let (mut cr, mut renumbered, mut rewritten) = (0usize, 0usize, 0usize);
+    let (mut cr, mut renumbered, mut rewritten, mut m110) = (0usize, 0usize, 0usize, 0usize);
     for (i, raw) in text.split('\n').enumerate() {
         let file_line = i + 1;
         let mut raw = raw;
@@ -234,16 +272,27 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
             raw = r;
             cr += 1;
         }
-        match marker(raw) {
-            Some(Some(n)) => layer = n,
-            Some(None) => layer += 1,
-            None => {}
+        if let Some(n) = marker(raw) {
+            layer = n.unwrap_or(layer + 1);
+            ordinal += 1;
         }
         let problem = |m: String| Problem {
             file_line,
             message: m,
         };
-        let (body, framed) = strip_framing(split_comment(raw).0);
+        let body = match strip_framing(split_comment(raw).0) {
+            Framing::None(b) => b,
+            Framing::Stripped(b) => {
+                renumbered += 1;
+                b
+            }
+            Framing::BadChecksum(cs) => {
+                report.problems.push(problem(format!(
+                    "the line's own checksum `{cs}` does not match it (the file is damaged)"
+                )));
+                continue;
+            }
+        };
         let cmd = match command::parse(body) {
             Ok(Some(c)) => c,
             Ok(None) => continue,
@@ -252,10 +301,12 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
                 continue;
             }
         };
+        if cmd.is('M', 110) {
+            m110 += 1;
+            continue;
+        }
         let canonical = cmd.to_string();
-        if framed {
-            renumbered += 1;
-        } else if raw.trim() != canonical {
+        if body != canonical {
             rewritten += 1;
         }
         let len = framed_len(max_n, &canonical);
@@ -265,22 +316,16 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
             )));
         }
         let temp = cmd.get('S').or(cmd.get('R'));
-        if cmd.is('M', 104) || cmd.is('M', 109) {
-            if let Some(t) = temp {
-                if t > limits.max_hotend_c || t < 0.0 {
+        for (codes, what, max) in [
+            ([104, 109], "hotend", limits.max_hotend_c),
+            ([140, 190], "bed", limits.max_bed_c),
+        ] {
+            if codes.iter().any(|n| cmd.is('M', *n)) {
+                if let Some(t) = temp.filter(|t| *t > max || *t < 0.0) {
                     report.problems.push(problem(format!(
-                        "hotend temperature {t} °C outside 0..={} °C",
-                        limits.max_hotend_c
-                    )));
-                }
-            }
-        }
-        if cmd.is('M', 140) || cmd.is('M', 190) {
-            if let Some(t) = temp {
-                if t > limits.max_bed_c || t < 0.0 {
-                    report.problems.push(problem(format!(
-                        "bed temperature {t} °C outside 0..={} °C",
-                        limits.max_bed_c
+                        "{what} temperature {} °C outside 0..={} °C",
+                        show(t),
+                        show(max)
                     )));
                 }
             }
@@ -288,98 +333,57 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
         let eff = state.apply(&cmd);
         if let Some(p) = eff.moved_to_mm {
             let bed = [limits.bed_x_mm, limits.bed_y_mm, limits.bed_z_mm];
-            for (axis, (v, max)) in ["X", "Y", "Z"].iter().zip(p.iter().zip(bed)) {
-                if *v < -BED_TOLERANCE_MM || *v > max + BED_TOLERANCE_MM {
+            for (axis, (v, max)) in ['X', 'Y', 'Z'].iter().zip(p.iter().zip(bed)) {
+                // Only the axes this line moves: the others were reported where they went.
+                let outside = *v < -BED_TOLERANCE_MM || *v > max + BED_TOLERANCE_MM;
+                if cmd.has(*axis) && outside {
                     report.problems.push(problem(format!(
-                        "move to {axis}{v} outside the bed (0..={max} mm)"
+                        "move to {axis}{} outside the bed (0..={} mm)",
+                        show(*v),
+                        show(max)
                     )));
                 }
             }
             if !has_layer_comments && p[2] > max_z + 1e-9 {
                 if max_z.is_finite() || p[2] > 0.0 {
                     layer += 1;
+                    ordinal += 1;
                 }
                 max_z = p[2];
             }
         }
-        report.job.layers = report.job.layers.max(layer);
+        report.job.layers = ordinal;
         report.job.lines.push(JobLine {
             file_line,
             cmd,
             layer,
+            layer_ordinal: ordinal,
             duration_s: eff.duration_s,
         });
     }
-    if cr > 0 {
-        report
-            .fixes
-            .push(format!("{cr} CRLF line ending(s) read as LF"));
-    }
-    if renumbered > 0 {
-        report.fixes.push(format!(
-            "{renumbered} line(s) had their own N/checksum; renumbered"
-        ));
-    }
-    if rewritten > 0 {
-        report.fixes.push(format!(
-            "{rewritten} line(s) sent in canonical form (comments, spacing, case, number format)"
-        ));
+    report.job.layers = ordinal;
+    let fixes = [
+        (cr, "CRLF line ending(s) read as LF"),
+        (
+            renumbered,
+            "line(s) had their own line number or checksum; removed (the sender numbers every line)",
+        ),
+        (
+            m110,
+            "M110 line(s) removed (line numbering is the sender's)",
+        ),
+        (
+            rewritten,
+            "line(s) sent in canonical form (spacing, case, number format; the same values)",
+        ),
+    ];
+    for (n, what) in fixes {
+        if n > 0 {
+            report.fixes.push(format!("{n} {what}"));
+        }
     }
     report
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn clean_file_passes_with_layers() {
-        let text = "; start\nG28\nM104 S205\n;LAYER:0\nG1 X10 Y10 Z0.2 F3000\n;LAYER:1\nG1 Z0.4\n";
-        let r = lint(text, &MachineLimits::default());
-        assert!(r.problems.is_empty(), "{:?}", r.problems);
-        let layers: Vec<u32> = r.job.lines.iter().map(|l| l.layer).collect();
-        assert_eq!(layers, vec![0, 0, 0, 1]);
-        assert_eq!(r.job.lines[2].file_line, 5);
-    }
-
-    #[test]
-    fn z_layers_without_comments() {
-        let text = "G28\nG1 Z0.2\nG1 X5 E1\nG1 Z0.4\nG1 X6 E1\nG1 Z0.4 X7\n";
-        let r = lint(text, &MachineLimits::default());
-        let layers: Vec<u32> = r.job.lines.iter().map(|l| l.layer).collect();
-        assert_eq!(layers, vec![0, 1, 1, 2, 2, 2]);
-        assert_eq!(r.job.layers, 2);
-    }
-
-    #[test]
-    fn problems_name_their_lines() {
-        let long = format!("M117 {}", "x".repeat(115));
-        let text = format!("G28\n{long}\nM104 S400\nM140 S60\nG1 X500\nG1 X1 é\nM190 S130\n");
-        let r = lint(&text, &MachineLimits::default());
-        let lines: Vec<usize> = r.problems.iter().map(|p| p.file_line).collect();
-        assert_eq!(lines, vec![2, 3, 5, 6, 7]);
-        assert!(r.problems[1].message.contains("400"));
-        let err = r.into_result("x.gcode").unwrap_err().to_string();
-        assert!(
-            err.starts_with("x.gcode: refused before sending, 5 problem(s):"),
-            "{err}"
-        );
-        assert!(err.contains("line 2: "));
-    }
-
-    #[test]
-    fn limits_from_profile() {
-        let toml = "[printer]\nname='x'\n[machine]\nmax_hotend_c = 300\nbed_x_mm = 250\n";
-        let l = MachineLimits::from_profile_toml(toml, "p.toml").unwrap();
-        // A misspelt limit is refused, not silently replaced by a default.
-        let e = MachineLimits::from_profile_toml("[machine]\nmax_hotend = 400\n", "p.toml")
-            .unwrap_err();
-        assert!(e.to_string().contains("max_hotend"), "{e}");
-        assert_eq!(l.max_hotend_c, 300.0);
-        assert_eq!(l.bed_x_mm, 250.0);
-        assert_eq!(l.max_bed_c, 110.0);
-        let e =
-            MachineLimits::from_profile_toml("[machine]\nmax_bed_c = -1\n", "p.toml").unwrap_err();
-        assert!(e.to_string().contains("machine.max_bed_c"), "{e}");
-    }
-}
+mod tests;

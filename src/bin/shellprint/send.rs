@@ -11,6 +11,20 @@ use std::sync::atomic::Ordering;
 
 /// Simulated time the mock spends in its bootloader after a DTR reset, s.
 const MOCK_BOOT_S: f64 = 1.5;
+/// Largest accepted `--timeout-scale` / `--mock-time-scale`: a million times
+/// real time already runs a day-long print in a tenth of a second.
+const MAX_TIME_SCALE: f64 = 1e6;
+
+/// A time scale: a finite number in (0, MAX_TIME_SCALE].
+fn time_scale(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !(v.is_finite() && v > 0.0 && v <= MAX_TIME_SCALE) {
+        return Err(format!(
+            "must be a positive number of at most {MAX_TIME_SCALE:e}, got `{s}`"
+        ));
+    }
+    Ok(v)
+}
 
 #[derive(Args, Debug)]
 pub struct SendArgs {
@@ -26,14 +40,19 @@ pub struct SendArgs {
     /// `[machine]` table gives the lint's limits and the baud rate.
     #[arg(long)]
     pub profile: Option<PathBuf>,
+    /// Highest hotend temperature the lint lets through, °C (default: the profile's, else 260).
     #[arg(long)]
     pub max_hotend_c: Option<f64>,
+    /// Highest bed temperature the lint lets through, °C (default: the profile's, else 110).
     #[arg(long)]
     pub max_bed_c: Option<f64>,
+    /// Bed size along X for the lint's bounds check, mm (default: the profile's, else 220).
     #[arg(long)]
     pub bed_x_mm: Option<f64>,
+    /// Bed size along Y, mm (default: the profile's, else 220).
     #[arg(long)]
     pub bed_y_mm: Option<f64>,
+    /// Build height along Z, mm (default: the profile's, else 250).
     #[arg(long)]
     pub bed_z_mm: Option<f64>,
     /// Resume after a reset from this file line (re-heats, homes X/Y, restores Z, E, fan).
@@ -46,10 +65,10 @@ pub struct SendArgs {
     #[arg(long)]
     pub no_advanced_ok: bool,
     /// The printer's serial receive buffer, bytes (128 on AVR boards).
-    #[arg(long, default_value_t = 128)]
-    pub rx_buffer: usize,
+    #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(64..=65536))]
+    pub rx_buffer: u32,
     /// Divide every watchdog timeout by this (for a mock running faster than real time).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = time_scale, allow_hyphen_values = true)]
     pub timeout_scale: f64,
     /// Lint only; send nothing.
     #[arg(long)]
@@ -58,7 +77,7 @@ pub struct SendArgs {
     #[arg(long)]
     pub plain: bool,
     /// Mock printer: simulated seconds per real second.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = time_scale, allow_hyphen_values = true)]
     pub mock_time_scale: f64,
     /// Mock printer: answer with ADVANCED_OK (`ok N P B`).
     #[arg(long)]
@@ -213,7 +232,7 @@ pub fn run(args: SendArgs) -> anyhow::Result<ExitCode> {
     let stream = send::job_stream(&job, from);
     let opts = ProtocolOptions {
         timeouts: Timeouts::default().scaled(args.timeout_scale),
-        rx_buffer_bytes: args.rx_buffer,
+        rx_buffer_bytes: args.rx_buffer as usize,
         use_advanced_ok: !args.no_advanced_ok,
         ..ProtocolOptions::default()
     };
@@ -268,7 +287,9 @@ pub fn run(args: SendArgs) -> anyhow::Result<ExitCode> {
             }
         }
         let done = p.job_lines_confirmed().min(total);
-        let layer = p.last_job_index_sent().map_or(0, |i| job.lines[i].layer);
+        let layer = p
+            .last_job_index_sent()
+            .map_or(0, |i| job.lines[i].layer_ordinal);
         let t = p.temps();
         let paused = if p.is_paused() { " PAUSED" } else { "" };
         let msg = format!(
