@@ -583,7 +583,7 @@ fn firmware_without_ok_after_resend_is_learnt() {
         let scale = 200.0;
         let mock = start_mock(
             MockConfig {
-                ok_after_resend: false,
+                dialect: firmware_mocks::Dialect::Marlin2NoOk,
                 faults: FaultPlan {
                     corrupt_in_rate: 0.02,
                     drop_ok_rate: 0.01,

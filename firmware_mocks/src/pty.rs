@@ -6,7 +6,7 @@
 //! the firmware's own receive ring overflows as on the board. Simulated time
 //! runs `time_scale` times faster than wall time; the baud rate is wall time.
 
-use crate::marlin::{Executed, Marlin, MockConfig, MockStats};
+use crate::firmware::{Executed, Firmware, MockConfig, MockStats};
 use std::collections::VecDeque;
 use std::ffi::CStr;
 use std::io;
@@ -45,7 +45,7 @@ impl Default for LinkConfig {
 /// A running mock printer.
 pub struct MockPrinter {
     path: PathBuf,
-    fw: Arc<Mutex<Marlin>>,
+    fw: Arc<Mutex<Firmware>>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -99,6 +99,15 @@ fn open_pty() -> io::Result<(OwnedFd, OwnedFd, PathBuf)> {
 impl MockPrinter {
     /// Starts the firmware on a new pseudo-terminal.
     pub fn start(cfg: MockConfig, link: LinkConfig) -> io::Result<MockPrinter> {
+        if !(link.time_scale.is_finite() && link.time_scale > 0.0) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "time scale must be a positive number, got {}",
+                    link.time_scale
+                ),
+            ));
+        }
         let (master, slave, path) = open_pty()?;
         // Without a slave fd of our own the master sees when the port is opened.
         let slave = if link.reset_on_open_boot_s.is_some() {
@@ -107,7 +116,7 @@ impl MockPrinter {
         } else {
             Some(slave)
         };
-        let fw = Arc::new(Mutex::new(Marlin::new(cfg)));
+        let fw = Arc::new(Mutex::new(Firmware::new(cfg)));
         let stop = Arc::new(AtomicBool::new(false));
         let (fw2, stop2) = (fw.clone(), stop.clone());
         let thread = std::thread::Builder::new()
@@ -130,7 +139,7 @@ impl MockPrinter {
     }
 
     /// Locks the firmware (the runner waits meanwhile).
-    pub fn firmware(&self) -> MutexGuard<'_, Marlin> {
+    pub fn firmware(&self) -> MutexGuard<'_, Firmware> {
         self.fw.lock().unwrap_or_else(|e| e.into_inner())
     }
 
@@ -185,7 +194,7 @@ fn metered(
     }
 }
 
-fn run(master: OwnedFd, fw: Arc<Mutex<Marlin>>, stop: Arc<AtomicBool>, link: LinkConfig) {
+fn run(master: OwnedFd, fw: Arc<Mutex<Firmware>>, stop: Arc<AtomicBool>, link: LinkConfig) {
     let fd = master.as_raw_fd();
     let start = Instant::now();
     let bps = link.baud.map(|b| b as f64 / 10.0);

@@ -1086,7 +1086,7 @@ impl Protocol {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use firmware_mocks::{Fault, FaultPlan, Marlin, MockConfig};
+    use firmware_mocks::{Dialect, Fault, FaultPlan, Firmware, MockConfig};
 
     fn job(lines: &[&str]) -> Vec<(String, Origin)> {
         lines
@@ -1329,7 +1329,7 @@ mod tests {
     }
 
     /// Runs the protocol against the mock firmware in simulated time, no I/O.
-    fn simulate(job_lines: usize, cfg: MockConfig, opts: ProtocolOptions) -> (Protocol, Marlin) {
+    fn simulate(job_lines: usize, cfg: MockConfig, opts: ProtocolOptions) -> (Protocol, Firmware) {
         let lines: Vec<(String, Origin)> = (0..job_lines)
             .map(|i| {
                 (
@@ -1345,9 +1345,9 @@ mod tests {
         lines: Vec<(String, Origin)>,
         cfg: MockConfig,
         opts: ProtocolOptions,
-    ) -> (Protocol, Marlin) {
+    ) -> (Protocol, Firmware) {
         let mut p = Protocol::new(lines, opts);
-        let mut m = Marlin::new(cfg);
+        let mut m = Firmware::new(cfg);
         let mut t = 0.0;
         let dt = 0.001;
         let mut buf = Vec::new();
@@ -1369,7 +1369,7 @@ mod tests {
         (p, m)
     }
 
-    fn assert_exactly_once(m: &Marlin, job_lines: usize) {
+    fn assert_exactly_once(m: &Firmware, job_lines: usize) {
         let got: Vec<String> = m
             .record()
             .iter()
@@ -1386,7 +1386,11 @@ mod tests {
     fn noisy(advanced_ok: bool, ok_after_resend: bool) -> MockConfig {
         MockConfig {
             advanced_ok,
-            ok_after_resend,
+            dialect: if ok_after_resend {
+                Dialect::Marlin2
+            } else {
+                Dialect::Marlin2NoOk
+            },
             faults: FaultPlan {
                 corrupt_in_rate: 0.02,
                 corrupt_out_rate: 0.005,

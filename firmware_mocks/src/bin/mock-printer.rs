@@ -1,16 +1,22 @@
 //! `mock-printer`: a mock Marlin printer on a pseudo-terminal. Prints the
 //! path to open (e.g. `/dev/pts/7`) and runs until killed.
 
-use firmware_mocks::{Fault, LinkConfig, MockConfig, MockPrinter};
+use firmware_mocks::{Dialect, Fault, LinkConfig, MockConfig, MockPrinter};
 use std::process::ExitCode;
 
 const USAGE: &str =
-    "usage: mock-printer [--advanced-ok] [--baud N] [--time-scale S] [--rx-buffer BYTES]
-  [--queue N] [--no-ok-after-resend] [--seed N]
+    "usage: mock-printer [--dialect NAME] [--advanced-ok] [--baud N] [--time-scale S]
+  [--rx-buffer BYTES] [--queue N] [--seed N] [--reset-on-open SECONDS]
   [--corrupt-in RATE] [--corrupt-out RATE] [--drop-ok RATE] [--duplicate-resend RATE]
-  [--silence RATE:SECONDS] [--reset-rate RATE]
+  [--silence RATE:SECONDS] [--reset-rate RATE] [--discard RATE]
   [--at LINE:FAULT]...   FAULT = corrupt-in | corrupt-out | drop-ok | duplicate-resend |
-                                 silence=SECONDS | reset | thermal-runaway";
+                                 silence=SECONDS | reset | thermal-runaway
+  NAME = marlin2 (default) | marlin2-no-ok | marlin1 | prusa | reprap | repetier |
+         smoothie | klipper | host-sim   (--no-ok-after-resend = --dialect marlin2-no-ok)
+  RATE is a probability per line, 0..=1; --discard is the host simulator's resend_ratio noise";
+
+/// Largest simulated seconds per wall second.
+const MAX_TIME_SCALE: f64 = 1e9;
 
 fn parse_fault(s: &str) -> Result<(i64, Fault), String> {
     let (line, f) = s
@@ -40,30 +46,48 @@ fn parse(args: &[String]) -> Result<(MockConfig, LinkConfig), String> {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut val = || it.next().cloned().ok_or(format!("{a}: missing value"));
-        let num = |v: String| {
-            v.parse::<f64>()
-                .map_err(|_| format!("{a}: `{v}` is not a number"))
+        let num = |v: String| match v.parse::<f64>() {
+            Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+            _ => Err(format!("{a}: `{v}` is not a non-negative number")),
+        };
+        let rate = |v: String| match num(v.clone()) {
+            Ok(x) if x <= 1.0 => Ok(x),
+            _ => Err(format!("{a}: `{v}` is not a rate in 0..=1")),
         };
         match a.as_str() {
             "--advanced-ok" => cfg.advanced_ok = true,
-            "--no-ok-after-resend" => cfg.ok_after_resend = false,
-            "--baud" => link.baud = Some(num(val()?)? as u32),
-            "--time-scale" => link.time_scale = num(val()?)?,
+            "--no-ok-after-resend" => cfg.dialect = Dialect::Marlin2NoOk,
+            "--dialect" => {
+                let v = val()?;
+                cfg.dialect = Dialect::from_name(&v).ok_or(format!(
+                    "--dialect: unknown `{v}`; one of {}",
+                    Dialect::names()
+                ))?;
+            }
+            "--baud" => link.baud = Some(num(val()?)?.clamp(300.0, 1e7) as u32),
+            "--time-scale" => {
+                let v = num(val()?)?;
+                if !(v > 0.0 && v <= MAX_TIME_SCALE) {
+                    return Err(format!("--time-scale: must be in (0, {MAX_TIME_SCALE:e}]"));
+                }
+                link.time_scale = v;
+            }
             "--reset-on-open" => link.reset_on_open_boot_s = Some(num(val()?)?),
-            "--rx-buffer" => cfg.rx_buffer_bytes = num(val()?)?.max(2.0) as usize,
-            "--queue" => cfg.queue_size = num(val()?)?.max(1.0) as usize,
+            "--rx-buffer" => cfg.rx_buffer_bytes = num(val()?)?.clamp(2.0, 1e6) as usize,
+            "--queue" => cfg.queue_size = num(val()?)?.clamp(1.0, 1e4) as usize,
             "--seed" => cfg.seed = num(val()?)? as u64,
-            "--corrupt-in" => cfg.faults.corrupt_in_rate = num(val()?)?,
-            "--corrupt-out" => cfg.faults.corrupt_out_rate = num(val()?)?,
-            "--drop-ok" => cfg.faults.drop_ok_rate = num(val()?)?,
-            "--duplicate-resend" => cfg.faults.duplicate_resend_rate = num(val()?)?,
-            "--reset-rate" => cfg.faults.reset_rate = num(val()?)?,
+            "--corrupt-in" => cfg.faults.corrupt_in_rate = rate(val()?)?,
+            "--corrupt-out" => cfg.faults.corrupt_out_rate = rate(val()?)?,
+            "--drop-ok" => cfg.faults.drop_ok_rate = rate(val()?)?,
+            "--duplicate-resend" => cfg.faults.duplicate_resend_rate = rate(val()?)?,
+            "--discard" => cfg.faults.discard_rate = rate(val()?)?,
+            "--reset-rate" => cfg.faults.reset_rate = rate(val()?)?,
             "--silence" => {
                 let v = val()?;
                 let (r, s) = v
                     .split_once(':')
                     .ok_or("--silence: expected RATE:SECONDS")?;
-                cfg.faults.silence_rate = num(r.into())?;
+                cfg.faults.silence_rate = rate(r.into())?;
                 cfg.faults.silence_s = num(s.into())?;
             }
             "--at" => cfg.faults.at_line.push(parse_fault(&val()?)?),
