@@ -16,10 +16,19 @@ pub enum Error {
     #[error("unknown preset `{name}`; run `shellprint presets` to list them")]
     UnknownPreset { name: String },
 
-    /// The OS error is part of the message, not a separate cause: a chain
-    /// printer (`{:#}`) would otherwise say it twice.
+    /// An input that cannot be read (missing, unreadable): the user's. The OS
+    /// error is part of the message, not a separate cause: a chain printer
+    /// (`{:#}`) would otherwise say it twice.
     #[error("{path}: {error}")]
     Io {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+
+    /// An output that could not be written (disk full, file-size limit,
+    /// permissions): a failure of the machine, not of the input.
+    #[error("writing {path}: {error}")]
+    Write {
         path: PathBuf,
         error: std::io::Error,
     },
@@ -45,11 +54,37 @@ impl Error {
         }
     }
 
-    /// Whether this error is the user's input (exit code 2) rather than a
-    /// failed computation.
-    pub fn is_user_input(&self) -> bool {
-        !matches!(self, Error::Geometry(_))
+    pub fn write(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
+        Error::Write {
+            path: path.into(),
+            error,
+        }
     }
+
+    /// What kind of failure this is, for the exit code.
+    pub fn class(&self) -> ErrorClass {
+        match self {
+            Error::Geometry(_) => ErrorClass::Printability,
+            Error::Write { .. } => ErrorClass::Runtime,
+            _ => ErrorClass::BadInput,
+        }
+    }
+
+    /// Whether this error is the user's input (exit code 2).
+    pub fn is_user_input(&self) -> bool {
+        self.class() == ErrorClass::BadInput
+    }
+}
+
+/// The three ways a run can fail, as the command line reports them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorClass {
+    /// The input is wrong: a field, a file, a line (exit code 2).
+    BadInput,
+    /// The input is valid but the shape or job cannot be made (exit code 1).
+    Printability,
+    /// The disk or the device failed (exit code 3).
+    Runtime,
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

@@ -17,80 +17,7 @@ pub const BED_TOLERANCE_MM: f64 = 0.5;
 /// How many problems are listed before "and N more".
 pub const MAX_LISTED_PROBLEMS: usize = 20;
 
-/// The printer limits the lint checks against: the `[machine]` table of a
-/// printer profile (fields it leaves out keep the defaults; unknown ones are
-/// refused), or built-in defaults.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct MachineLimits {
-    pub max_hotend_c: f64,
-    pub max_bed_c: f64,
-    pub bed_x_mm: f64,
-    pub bed_y_mm: f64,
-    pub bed_z_mm: f64,
-    pub baud: u32,
-}
-
-impl Default for MachineLimits {
-    fn default() -> Self {
-        // A generic 220 mm bed-slinger (Ender-3 class).
-        MachineLimits {
-            max_hotend_c: 260.0,
-            max_bed_c: 110.0,
-            bed_x_mm: 220.0,
-            bed_y_mm: 220.0,
-            bed_z_mm: 250.0,
-            baud: 115_200,
-        }
-    }
-}
-
-#[derive(serde::Deserialize)]
-struct ProfileFile {
-    #[serde(default)]
-    machine: Option<toml::Value>,
-}
-
-impl MachineLimits {
-    /// Reads the `[machine]` table of a printer profile; other tables are ignored,
-    /// missing fields keep their defaults.
-    pub fn from_profile_toml(text: &str, file: &str) -> Result<MachineLimits, Error> {
-        let parse_err = |m: String| Error::Parse {
-            file: file.to_string(),
-            message: m,
-        };
-        let p: ProfileFile = toml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
-        let limits = match p.machine {
-            Some(v) => v
-                .try_into::<MachineLimits>()
-                .map_err(|e| parse_err(format!("[machine]: {e}")))?,
-            None => return Err(parse_err("no [machine] table".into())),
-        };
-        limits.validate()?;
-        Ok(limits)
-    }
-
-    pub fn validate(&self) -> Result<(), Error> {
-        for (field, v) in [
-            ("machine.max_hotend_c", self.max_hotend_c),
-            ("machine.max_bed_c", self.max_bed_c),
-            ("machine.bed_x_mm", self.bed_x_mm),
-            ("machine.bed_y_mm", self.bed_y_mm),
-            ("machine.bed_z_mm", self.bed_z_mm),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::spec(
-                    field,
-                    format!("must be a positive number, got {v}"),
-                ));
-            }
-        }
-        if self.baud == 0 {
-            return Err(Error::spec("machine.baud", "must be positive"));
-        }
-        Ok(())
-    }
-}
+pub use crate::printer::MachineLimits;
 
 /// One line of the job as it will be sent.
 #[derive(Debug, Clone, PartialEq)]
@@ -320,14 +247,14 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
             ([104, 109], "hotend", limits.max_hotend_c),
             ([140, 190], "bed", limits.max_bed_c),
         ] {
-            if codes.iter().any(|n| cmd.is('M', *n)) {
-                if let Some(t) = temp.filter(|t| *t > max || *t < 0.0) {
-                    report.problems.push(problem(format!(
-                        "{what} temperature {} °C outside 0..={} °C",
-                        show(t),
-                        show(max)
-                    )));
-                }
+            if codes.iter().any(|n| cmd.is('M', *n))
+                && let Some(t) = temp.filter(|t| *t > max || *t < 0.0)
+            {
+                report.problems.push(problem(format!(
+                    "{what} temperature {} °C outside 0..={} °C",
+                    show(t),
+                    show(max)
+                )));
             }
         }
         let eff = state.apply(&cmd);
