@@ -114,9 +114,10 @@ impl Dialect {
         )
     }
 
-    /// Whether ADVANCED_OK exists in this firmware.
+    /// Whether ADVANCED_OK exists in this firmware (the simulator's default
+    /// `okFormatString` is a plain `ok`).
     pub(crate) fn has_advanced_ok(self) -> bool {
-        self.is_marlin() || self == Dialect::HostSim
+        self.is_marlin()
     }
 
     pub(crate) fn eol(self) -> &'static str {
@@ -152,6 +153,12 @@ impl Dialect {
             Dialect::HostSim => &["start"],
             Dialect::RepRap | Dialect::Smoothie | Dialect::Klipper => &[],
         }
+    }
+
+    /// Whether the board prints nothing when it boots (its reset shows as a
+    /// vanished USB device, or not at all).
+    pub fn banner_less(self) -> bool {
+        self.banner().is_empty()
     }
 
     /// Whether `ok` follows a resend request.

@@ -7,6 +7,7 @@
 
 pub mod protocol;
 pub mod session;
+pub mod sim;
 
 pub use protocol::{Event, Origin, Outcome, Protocol, ProtocolOptions, Stats, Temps, Timeouts};
 pub use session::{Control, SendError, list_ports, open_port, run_session};

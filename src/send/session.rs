@@ -152,7 +152,7 @@ pub fn run_session(
         if interrupts > handled_interrupts {
             handled_interrupts = interrupts;
             if interrupts == 1 {
-                protocol.cancel(cancel.iter().map(|c| c.to_string()).collect());
+                protocol.cancel(cancel.iter().map(|c| c.to_string()).collect(), now);
             } else {
                 protocol.emergency_stop();
             }

@@ -204,6 +204,9 @@ impl Firmware {
 
     fn process_line(&mut self, mut l: Vec<u8>) {
         self.stats.lines_received += 1;
+        if self.trace {
+            eprintln!("{:10.4} fw: {}", self.now_s, String::from_utf8_lossy(&l));
+        }
         if self.cfg.dialect.sends_wait() {
             self.next_wait_s = self.now_s + WAIT_INTERVAL_S;
         }
@@ -218,6 +221,9 @@ impl Firmware {
             }
             if at.is_some() || self.rng.chance(self.cfg.faults.corrupt_in_rate) {
                 self.corrupt_byte(&mut l);
+                if self.trace {
+                    eprintln!("{:10.4} fw: corrupted to {}", self.now_s, String::from_utf8_lossy(&l));
+                }
             }
         }
         // Corruption may have turned the `N` into something else.
@@ -277,6 +283,9 @@ impl Firmware {
             }
         }
         if gcode_n != self.last_n + 1 && !is_m110 {
+            if self.trace {
+                eprintln!("fw: line number {gcode_n} after {} in {text:?}", self.last_n);
+            }
             self.stats.line_number_errors += 1;
             self.line_error(STR_ERR_LINE_NO);
             return None;

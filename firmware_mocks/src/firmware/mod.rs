@@ -63,11 +63,16 @@ pub enum Fault {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FaultPlan {
     pub corrupt_in_rate: f64,
-    /// Whether corruption may hit the `N` or the `*` of a line. RepRapFirmware
-    /// runs a line whose `N` or `*` was hit as it is and Klipper checks nothing:
-    /// no host can catch that, so their property tests turn this off.
+    /// Whether corruption may hit the `N` or the `*` of a line. RepRapFirmware,
+    /// Smoothieware and OctoPrint's simulator run a line without checksum as
+    /// it is, and Klipper checks nothing: no host can catch that, so their
+    /// property tests turn this off.
     pub corrupt_framing: bool,
     pub corrupt_out_rate: f64,
+    /// Whether reply corruption may hit a resend request. RepRapFirmware's
+    /// only sign of a refused line is its `rs`: lost on the wire, no host can
+    /// tell the line from one whose `ok` was lost, so its property tests spare it.
+    pub corrupt_requests: bool,
     pub drop_ok_rate: f64,
     pub duplicate_resend_rate: f64,
     pub silence_rate: f64,
@@ -84,6 +89,7 @@ impl Default for FaultPlan {
             corrupt_in_rate: 0.0,
             corrupt_framing: true,
             corrupt_out_rate: 0.0,
+            corrupt_requests: true,
             drop_ok_rate: 0.0,
             duplicate_resend_rate: 0.0,
             silence_rate: 0.0,
@@ -273,6 +279,8 @@ pub struct Firmware {
     banner_pending: bool,
     drop_ok_for: Option<i64>,
     corrupt_reply_for: Option<i64>,
+    /// Print every line taken from the receive buffer (`FIRMWARE_MOCK_TRACE`).
+    trace: bool,
 }
 
 impl Firmware {
@@ -327,6 +335,7 @@ impl Firmware {
             banner_pending: false,
             drop_ok_for: None,
             corrupt_reply_for: None,
+            trace: std::env::var_os("FIRMWARE_MOCK_TRACE").is_some(),
         };
         m.boot();
         m
@@ -364,7 +373,9 @@ impl Firmware {
 
     fn emit(&mut self, line: &str) {
         let mut bytes = line.as_bytes().to_vec();
-        if self.corrupt_next_reply || self.rng.chance(self.cfg.faults.corrupt_out_rate) {
+        let spared = !self.cfg.faults.corrupt_requests
+            && (line.starts_with("rs ") || line.starts_with("Resend"));
+        if !spared && (self.corrupt_next_reply || self.rng.chance(self.cfg.faults.corrupt_out_rate)) {
             self.corrupt_next_reply = false;
             if !bytes.is_empty() {
                 let i = self.rng.below(bytes.len());
