@@ -103,6 +103,14 @@ fn after_handshake(cmds: &[String]) -> &[String] {
     &cmds[i + 2..]
 }
 
+/// A finished job's commands: after the handshake, without the numbered
+/// `M400` the sender closes every job with (its `ok` says everything ran).
+fn finished_job(cmds: &[String]) -> &[String] {
+    let c = after_handshake(cmds);
+    assert_eq!(c.last().map(String::as_str), Some("M400"), "closing M400: {c:?}");
+    &c[..c.len() - 1]
+}
+
 fn noisy_faults(silence_at: i64) -> FaultPlan {
     FaultPlan {
         corrupt_in_rate: 0.02,
@@ -227,7 +235,7 @@ fn minutes_of_m109_do_not_trip_the_watchdog() {
         // 20 → 89 °C at 0.5 °C/s (138 s): three and a half simulated minutes of waiting.
         let heat_s = rec[g28].at_s - rec[m190].at_s;
         assert!(heat_s > 200.0, "heat-up took {heat_s} simulated s");
-        assert_eq!(after_handshake(&numbered_commands(&rec)), &lines[..]);
+        assert_eq!(finished_job(&numbered_commands(&rec)), &lines[..]);
     });
 }
 
@@ -422,7 +430,7 @@ fn mid_print_reset_then_the_printed_resume_command_finishes_the_job() {
 
         // Run 2: handshake, preamble that re-heats, homes X/Y and restores Z/E/fan, then the rest once.
         let all_cmds = numbered_commands(run2);
-        let cmds = after_handshake(&all_cmds);
+        let cmds = finished_job(&all_cmds);
         let pre: Vec<String> = resume::preamble(&job, from)
             .iter()
             .map(|c| c.to_string())
@@ -692,7 +700,7 @@ fn a_files_own_m110_neither_stalls_nor_loses_lines() {
             assert_eq!(outcome, Outcome::Done, "{m110}");
             let cmds = numbered_commands(&mock.record());
             assert_eq!(
-                after_handshake(&cmds),
+                finished_job(&cmds),
                 ["G90", "M104 S200", "M109 S200", "G1 X50 F600", "M400"],
                 "{m110}"
             );

@@ -149,7 +149,7 @@ pub struct Session {
     pub end_s: f64,
     /// Index into the firmware's record where this session's commands start.
     pub record_from: usize,
-    /// The shortest round trip the sender measured, s.
+    /// The typical (median) round trip the sender measured, s.
     pub round_trip_s: Option<f64>,
     /// The longest simulated time without a new job line confirmed, s.
     pub max_gap_s: f64,

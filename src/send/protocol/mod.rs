@@ -52,6 +52,10 @@
 //!    everything sent before it, so it settles a lost `ok`. Strict line
 //!    numbers make that safe: a line the printer lacks is asked for when the
 //!    next one arrives, and the final `M400` is the next one for the last.
+//!    The connecting `M110 N0` (safe to repeat) likewise: refused, it goes
+//!    again once its error block is over; unanswered by a printer that has
+//!    spoken, again after [`Timeouts::quick_poke_max_s`] of quiet (the first
+//!    few times; then at the connect retry).
 //! 7. **Bounded retries.** The same line asked for more than
 //!    [`MAX_REQUESTS_FOR_ONE_LINE`] times in a row, or implausible requests
 //!    more than [`MAX_IMPLAUSIBLE_IN_A_ROW`] times, stop the job (a printer
@@ -101,16 +105,18 @@ pub const MAX_REQUESTS_FOR_ONE_LINE: u32 = 12;
 /// request further back means the printer's count went wrong (a job's own
 /// `M110`): going back would run confirmed lines twice.
 pub const MAX_REWIND_BELOW_CONFIRMED: usize = 8;
-/// A missing `ok` is probed after this many shortest round trips of silence.
+/// A missing `ok` is probed after this many typical round trips of silence.
 pub const QUICK_POKE_ROUND_TRIPS: f64 = 2.0;
 /// With only pokes out, their answer counts as lost after this many quick-poke waits.
 pub const LOST_POKE_ROUND_TRIPS: f64 = 4.0;
 /// The `ok` closing an error block (or a duplicate request) is waited for
-/// this many shortest round trips: both follow the request at once.
+/// this many typical round trips: both follow the request at once.
 pub const BLOCK_OK_ROUND_TRIPS: f64 = 1.5;
 /// ... but at least this long, s (a few byte times at 115 200 baud).
 pub const BLOCK_WAIT_MIN_S: f64 = 0.002;
-/// Round trips remembered for the shortest-round-trip estimate.
+/// An error block held open by repeated requests lasts at most this many block waits.
+pub const MAX_BLOCK_HOLD_WAITS: f64 = 4.0;
+/// Round trips remembered for the round-trip estimate (their median).
 pub const ROUND_TRIP_SAMPLES: usize = 64;
 /// Numbered lines whose allowance still counts after their `ok` (queue + planner).
 pub const RECENT_LINES: usize = 32;
@@ -181,6 +187,8 @@ struct Block {
     hold: bool,
     /// The block is over by then, `ok` or not.
     until_s: f64,
+    /// When it opened: repeats extend it, up to [`MAX_BLOCK_HOLD_WAITS`] waits.
+    opened_s: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -343,6 +351,8 @@ pub struct Protocol {
     raw: VecDeque<Vec<u8>>,
     connect_sent_s: Option<f64>,
     connect_attempts: u32,
+    /// Connect retries made early, after a lost `ok` (see `quick_connect_retry_s`).
+    quick_connect_retries: u32,
     heard_printer: bool,
     paused: bool,
     cancel_started_s: Option<f64>,
@@ -410,6 +420,7 @@ impl Protocol {
             raw: VecDeque::new(),
             connect_sent_s: None,
             connect_attempts: 0,
+            quick_connect_retries: 0,
             heard_printer: false,
             paused: false,
             cancel_started_s: None,
@@ -486,9 +497,17 @@ impl Protocol {
             })
     }
 
-    /// The shortest round trip seen lately (line out, its `ok` back), s.
+    /// The typical round trip lately (line out, its `ok` back), s: the
+    /// median, not the shortest, because a plain `ok` is sometimes taken for
+    /// the line sent a moment before it arrived (a near-zero sample that would
+    /// shrink every short wait below one line's time on the wire).
     pub fn round_trip_s(&self) -> Option<f64> {
-        self.round_trips.iter().copied().reduce(f64::min)
+        let mut v: Vec<f64> = self.round_trips.iter().copied().collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        Some(v[v.len() / 2])
     }
 
     fn quick_poke_s(&self) -> f64 {
@@ -839,7 +858,7 @@ impl Protocol {
             self.stats.resend_requests += 1;
         }
         if self.phase == Phase::Connecting {
-            // The M110 itself was refused: the connect retry sends it again.
+            self.connect_refused(rs, now);
             return;
         }
         let next_unsent = self.highest_sent.map_or(0, |h| h + 1);
@@ -876,15 +895,24 @@ impl Protocol {
             Some(true) => false,
             _ => !self.windowed() && self.traits.ok_after_resend.unwrap_or(true),
         };
+        let wait_s = self.block_ok_wait_s();
+        let windowed = self.windowed();
         if let Some(b) = &mut self.block {
             if b.k == k {
                 // Part of the same error block: the `Resend:` after its
-                // `Error:`, or the same request again.
+                // `Error:`, or the same request again (with several lines in
+                // flight, one for each line that was already on its way).
+                // The retransmission waits until they stop: Marlin empties
+                // its receive buffer at each error, and would cut the
+                // retransmission short if it arrived among them.
+                b.until_s = (now + wait_s).min(b.opened_s + MAX_BLOCK_HOLD_WAITS * wait_s);
                 if rs.is_some() {
                     b.requests += 1;
                     if b.requests == 1 {
                         b.expect_ok = expect_ok;
-                        b.hold = b.hold && expect_ok;
+                        // One line in flight and no `ok` to come: nothing
+                        // else is on its way, the retransmission may go.
+                        b.hold = b.hold && (expect_ok || windowed);
                     } else {
                         self.stats.resends_collapsed += 1;
                     }
@@ -894,8 +922,13 @@ impl Protocol {
         }
         if let Some((r, at)) = self.last_rewind {
             if self.windowed() && r == k && self.live_numbered().any(|t| t.n() == Some(k) && t.sent_s >= at) {
-                // A stale request, from a line sent before the retransmission of k.
+                // A stale request, from a line sent before the retransmission
+                // of k, most likely. If it was the retransmission's own
+                // refusal (a printer busy heating reads its buffer late), a
+                // quick poke soon settles it: k is asked for again after it.
                 self.stats.resends_collapsed += 1;
+                self.quick_poked = None;
+                self.poke_replacements = 0;
                 return;
             }
         }
@@ -939,17 +972,51 @@ impl Protocol {
         self.last_ack_s = now;
         self.last_request_s = now;
         self.last_rewind = Some((k, now));
-        // With one line in flight the retransmission waits a moment: for the
-        // block's `ok`, or for a duplicate request already on the wire (after
-        // an `rs` there is no `ok`, and a duplicate taken for a new refusal
-        // would run the line twice where numbers are not checked).
+        // The retransmission waits a moment: for the block's `ok`, or for a
+        // duplicate request already on the wire (after an `rs` there is no
+        // `ok`, and a duplicate taken for a new refusal would run the line
+        // twice where numbers are not checked), or, with several lines in
+        // flight, for the requests the lines after the refused one cause.
         self.block = Some(Block {
             k,
             requests: u32::from(rs.is_some()),
             expect_ok,
-            hold: !self.windowed(),
-            until_s: now + self.block_ok_wait_s(),
+            hold: true,
+            until_s: now + wait_s,
+            opened_s: now,
         });
+    }
+
+    /// The connecting `M110` was refused (corrupted on the wire): it goes
+    /// again once the error block is over (its `ok`, a duplicate request),
+    /// not after the connect retry. The block's `ok` must not be taken for
+    /// the `M110`'s: the printer's line count is only known once it is accepted.
+    fn connect_refused(&mut self, rs: Option<bool>, now: f64) {
+        self.inflight.retain(|t| t.live_n().is_none());
+        self.next_n = 0;
+        let expect_ok = rs != Some(true) && self.traits.ok_after_resend.unwrap_or(true);
+        match &mut self.block {
+            Some(b) => {
+                if rs.is_some() {
+                    b.requests += 1;
+                    if b.requests == 1 {
+                        b.expect_ok = expect_ok;
+                    } else {
+                        self.stats.resends_collapsed += 1;
+                    }
+                }
+            }
+            None => {
+                self.block = Some(Block {
+                    k: 0,
+                    requests: u32::from(rs.is_some()),
+                    expect_ok,
+                    hold: true,
+                    until_s: now + self.block_ok_wait_s(),
+                    opened_s: now,
+                });
+            }
+        }
     }
 
     /// Phase changes once the handshake lines are confirmed.
@@ -1172,10 +1239,10 @@ impl Protocol {
         }
         let t = &self.opts.timeouts;
         if self.phase == Phase::Connecting {
-            return Some(
-                self.connect_sent_s
-                    .map_or(t.boot_wait_s, |s| s + t.connect_retry_s),
-            );
+            let retry = self.connect_sent_s.map_or(t.boot_wait_s, |s| {
+                (s + t.connect_retry_s).min(self.quick_connect_retry_s(s).unwrap_or(f64::INFINITY))
+            });
+            return Some(self.block.as_ref().map_or(retry, |b| retry.min(b.until_s)));
         }
         let mut d = f64::INFINITY;
         if let Some(b) = &self.block {
@@ -1199,6 +1266,16 @@ impl Protocol {
             d = d.min(self.ok_deadline_s(front));
         }
         d.is_finite().then_some(d)
+    }
+
+    /// When the connecting `M110` sent at `sent_s` counts as lost before the
+    /// connect retry: a printer that has spoken and then stays quiet for
+    /// [`Timeouts::quick_poke_max_s`] lost its `ok` (repeating `M110 N0` is
+    /// harmless). Only the first [`Timeouts::max_pokes`] retries are quick.
+    fn quick_connect_retry_s(&self, sent_s: f64) -> Option<f64> {
+        let t = &self.opts.timeouts;
+        (self.heard_printer && self.quick_connect_retries < t.max_pokes)
+            .then(|| sent_s.max(self.last_rx_s) + t.quick_poke_max_s)
     }
 
     /// When an unanswered poke counts as lost (if one is out).
@@ -1248,7 +1325,8 @@ impl Protocol {
         }
         if self.phase == Phase::Connecting {
             if let Some(s) = self.connect_sent_s {
-                if now >= s + t.connect_retry_s {
+                let quick = self.quick_connect_retry_s(s).is_some_and(|q| now >= q);
+                if now >= s + t.connect_retry_s || quick {
                     if self.connect_attempts >= t.connect_attempts {
                         self.outcome = Some(Outcome::NoPrinter);
                         return;
@@ -1257,7 +1335,12 @@ impl Protocol {
                     self.inflight.clear();
                     self.next_n = 0;
                     self.connect_sent_s = None;
-                    self.stats.timeouts += 1;
+                    if quick {
+                        self.quick_connect_retries += 1;
+                        self.stats.pokes += 1;
+                    } else {
+                        self.stats.timeouts += 1;
+                    }
                 }
             }
             return;
