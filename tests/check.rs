@@ -880,8 +880,7 @@ fn generated_solid_is_checked_with_its_analytic_normals() {
     // fit, measures more; how many vertices lie there depends on the rows).
     let t = spec.wall.thickness_mm;
     assert!(
-        (r.thickness.p5_mm.unwrap() - t).abs() < 0.01 * t
-            && r.thickness.min_mm.unwrap() > 0.99 * t,
+        (r.thickness.p5_mm.unwrap() - t).abs() < 0.01 * t && r.thickness.min_mm.unwrap() > 0.99 * t,
         "{:?}",
         r.thickness
     );

@@ -107,7 +107,11 @@ fn after_handshake(cmds: &[String]) -> &[String] {
 /// `M400` the sender closes every job with (its `ok` says everything ran).
 fn finished_job(cmds: &[String]) -> &[String] {
     let c = after_handshake(cmds);
-    assert_eq!(c.last().map(String::as_str), Some("M400"), "closing M400: {c:?}");
+    assert_eq!(
+        c.last().map(String::as_str),
+        Some("M400"),
+        "closing M400: {c:?}"
+    );
     &c[..c.len() - 1]
 }
 

@@ -168,7 +168,8 @@ impl JobRun {
 
     /// Simulated time from the first byte to the last session's end, s.
     pub fn elapsed_s(&self) -> f64 {
-        self.sessions.last().map_or(0.0, |s| s.end_s) - self.sessions.first().map_or(0.0, |s| s.start_s)
+        self.sessions.last().map_or(0.0, |s| s.end_s)
+            - self.sessions.first().map_or(0.0, |s| s.start_s)
     }
 
     /// The commands session `i` made the firmware take, as they reached it.

@@ -24,8 +24,8 @@
 //!    have every line below k; send from k". The printer is the authority: the
 //!    sender rewinds to `k` even below what it thought confirmed (OctoPrint's
 //!    simulator drops a line with only an `Error:` and asks for it when the
-//!    next one arrives). A request for the *next* line to send (k = last sent
-//!    + 1; OctoPrint's simulator after its random "checksum mismatch", Marlin
+//!    next one arrives). A request for the *next* line to send (`k = last sent + 1`;
+//!    OctoPrint's simulator after its random "checksum mismatch", Marlin
 //!    after a line it already had) means "carry on": nothing is resent.
 //!    `Error: … Last Line: L` counts as a request for `L+1` (Marlin, Prusa,
 //!    the simulator's "No Line Number with checksum" that has no `Resend:`);
@@ -71,8 +71,8 @@
 //!    unnumbered `M105` sent after all of them answered with no resend
 //!    request in between. Any line the printer did not confirm is a failed job.
 //! 10. **Reset.** `start` mid-print means the board lost its state: the job
-//!    stops with the line to resume from (the first unconfirmed job line,
-//!    backed off by the moves a planner may still have held).
+//!     stops with the line to resume from (the first unconfirmed job line,
+//!     backed off by the moves a planner may still have held).
 
 mod options;
 mod reply;
@@ -144,7 +144,9 @@ struct StreamLine {
 enum TxKind {
     Numbered(usize),
     /// Unnumbered M105: a probe whose answer settles everything before it.
-    Poke { barrier: bool },
+    Poke {
+        barrier: bool,
+    },
     /// Unnumbered command from the operator (M108).
     Raw,
 }
@@ -617,7 +619,16 @@ impl Protocol {
         }
         let reply = classify(raw);
         let skip_ok = std::mem::take(&mut self.skip_ok_next);
-        if skip_ok && matches!(&reply, Reply::Ok { n: None, temps: None, .. }) {
+        if skip_ok
+            && matches!(
+                &reply,
+                Reply::Ok {
+                    n: None,
+                    temps: None,
+                    ..
+                }
+            )
+        {
             return;
         }
         match reply {
@@ -739,7 +750,11 @@ impl Protocol {
             if self.phase != Phase::Connecting {
                 self.traits.numbered_oks = true;
             }
-            while let Some(i) = self.inflight.iter().position(|t| t.n().is_some_and(|m| m <= n)) {
+            while let Some(i) = self
+                .inflight
+                .iter()
+                .position(|t| t.n().is_some_and(|m| m <= n))
+            {
                 self.answer(i, now);
             }
             self.confirm_below(n + 1, now);
@@ -753,16 +768,16 @@ impl Protocol {
     }
 
     fn on_plain_ok(&mut self, now: f64) {
-        if let Some(b) = &self.block {
-            if b.expect_ok {
-                // The `ok` that closes an error block.
-                self.block = None;
-                if self.opts.ok_after_resend.is_none() {
-                    self.traits.ok_after_resend = Some(true);
-                }
-                self.traits.block_ok_misses = 0;
-                return;
+        if let Some(b) = &self.block
+            && b.expect_ok
+        {
+            // The `ok` that closes an error block.
+            self.block = None;
+            if self.opts.ok_after_resend.is_none() {
+                self.traits.ok_after_resend = Some(true);
             }
+            self.traits.block_ok_misses = 0;
+            return;
         }
         if self.phase == Phase::Identifying && !self.identified {
             // A late `ok` for a repeated M110: M115's own comes after FIRMWARE_NAME.
@@ -862,7 +877,9 @@ impl Protocol {
             return;
         }
         let next_unsent = self.highest_sent.map_or(0, |h| h + 1);
-        let floor = self.confirmed_below.saturating_sub(MAX_REWIND_BELOW_CONFIRMED);
+        let floor = self
+            .confirmed_below
+            .saturating_sub(MAX_REWIND_BELOW_CONFIRMED);
         let plausible = k_said.filter(|k| *k <= next_unsent && *k >= floor);
         let k = match (self.traits.strict_numbers, plausible) {
             (true, Some(k)) => Some(k),
@@ -897,40 +914,44 @@ impl Protocol {
         };
         let wait_s = self.block_ok_wait_s();
         let windowed = self.windowed();
-        if let Some(b) = &mut self.block {
-            if b.k == k {
-                // Part of the same error block: the `Resend:` after its
-                // `Error:`, or the same request again (with several lines in
-                // flight, one for each line that was already on its way).
-                // The retransmission waits until they stop: Marlin empties
-                // its receive buffer at each error, and would cut the
-                // retransmission short if it arrived among them.
-                b.until_s = (now + wait_s).min(b.opened_s + MAX_BLOCK_HOLD_WAITS * wait_s);
-                if rs.is_some() {
-                    b.requests += 1;
-                    if b.requests == 1 {
-                        b.expect_ok = expect_ok;
-                        // One line in flight and no `ok` to come: nothing
-                        // else is on its way, the retransmission may go.
-                        b.hold = b.hold && (expect_ok || windowed);
-                    } else {
-                        self.stats.resends_collapsed += 1;
-                    }
+        if let Some(b) = &mut self.block
+            && b.k == k
+        {
+            // Part of the same error block: the `Resend:` after its
+            // `Error:`, or the same request again (with several lines in
+            // flight, one for each line that was already on its way).
+            // The retransmission waits until they stop: Marlin empties
+            // its receive buffer at each error, and would cut the
+            // retransmission short if it arrived among them.
+            b.until_s = (now + wait_s).min(b.opened_s + MAX_BLOCK_HOLD_WAITS * wait_s);
+            if rs.is_some() {
+                b.requests += 1;
+                if b.requests == 1 {
+                    b.expect_ok = expect_ok;
+                    // One line in flight and no `ok` to come: nothing
+                    // else is on its way, the retransmission may go.
+                    b.hold = b.hold && (expect_ok || windowed);
+                } else {
+                    self.stats.resends_collapsed += 1;
                 }
-                return;
             }
+            return;
         }
-        if let Some((r, at)) = self.last_rewind {
-            if self.windowed() && r == k && self.live_numbered().any(|t| t.n() == Some(k) && t.sent_s >= at) {
-                // A stale request, from a line sent before the retransmission
-                // of k, most likely. If it was the retransmission's own
-                // refusal (a printer busy heating reads its buffer late), a
-                // quick poke soon settles it: k is asked for again after it.
-                self.stats.resends_collapsed += 1;
-                self.quick_poked = None;
-                self.poke_replacements = 0;
-                return;
-            }
+        if let Some((r, at)) = self.last_rewind
+            && self.windowed()
+            && r == k
+            && self
+                .live_numbered()
+                .any(|t| t.n() == Some(k) && t.sent_s >= at)
+        {
+            // A stale request, from a line sent before the retransmission
+            // of k, most likely. If it was the retransmission's own
+            // refusal (a printer busy heating reads its buffer late), a
+            // quick poke soon settles it: k is asked for again after it.
+            self.stats.resends_collapsed += 1;
+            self.quick_poked = None;
+            self.poke_replacements = 0;
+            return;
         }
         if self.request_line == Some(k) {
             self.requests_in_a_row += 1;
@@ -954,8 +975,7 @@ impl Protocol {
         if !self.windowed() {
             // One line in flight: this block answers it (rejected, or had).
             if let Some(i) = self.inflight.iter().position(|t| t.live_n().is_some()) {
-                let t = self.inflight.remove(i);
-                drop(t);
+                self.inflight.remove(i);
             }
         }
         for t in self.inflight.iter_mut() {
@@ -1060,9 +1080,10 @@ impl Protocol {
             self.outcome = Some(Outcome::Cancelled);
             return;
         }
-        let heating = self
-            .live_numbered()
-            .any(|t| t.n().is_some_and(|n| self.stream[n].allowance_s >= self.opts.timeouts.heat_s));
+        let heating = self.live_numbered().any(|t| {
+            t.n()
+                .is_some_and(|n| self.stream[n].allowance_s >= self.opts.timeouts.heat_s)
+        });
         self.stream.truncate(self.next_n.max(self.confirmed_below));
         let t = self.opts.timeouts.clone();
         self.stream.extend(
@@ -1254,7 +1275,11 @@ impl Protocol {
         if let Some(c) = self.cancel_started_s {
             d = d.min(c + t.cancel_s);
         }
-        if let Some(front) = self.inflight.iter().find(|t| t.live_n().is_some() || t.is_poke()) {
+        if let Some(front) = self
+            .inflight
+            .iter()
+            .find(|t| t.live_n().is_some() || t.is_poke())
+        {
             let silent_from = self.last_rx_s.max(front.sent_s);
             if self.may_quick_poke(front) {
                 d = d.min(silent_from + self.quick_poke_s());
@@ -1304,8 +1329,7 @@ impl Protocol {
 
     fn ok_deadline_s(&self, front: &Tx) -> f64 {
         let waiting_since = self.last_ack_s.max(front.sent_s);
-        (waiting_since + self.recent_allowance_s())
-            .max(self.last_poke_s + self.opts.timeouts.ok_s)
+        (waiting_since + self.recent_allowance_s()).max(self.last_poke_s + self.opts.timeouts.ok_s)
     }
 
     /// Runs the timers.
@@ -1314,14 +1338,14 @@ impl Protocol {
             return;
         }
         let t = self.opts.timeouts.clone();
-        if let Some(c) = self.cancel_started_s {
-            if now >= c + t.cancel_s {
-                self.outcome = Some(Outcome::Dead(format!(
-                    "the cancel sequence was not confirmed within {:.0} s",
-                    t.cancel_s
-                )));
-                return;
-            }
+        if let Some(c) = self.cancel_started_s
+            && now >= c + t.cancel_s
+        {
+            self.outcome = Some(Outcome::Dead(format!(
+                "the cancel sequence was not confirmed within {:.0} s",
+                t.cancel_s
+            )));
+            return;
         }
         if self.phase == Phase::Connecting {
             if let Some(s) = self.connect_sent_s {
@@ -1365,22 +1389,22 @@ impl Protocol {
             self.pending_poke = Some(barrier);
             return;
         }
-        if let Some(due) = self.lost_poke_due_s() {
-            if now >= due {
-                // A poke out and nothing since: its answer was probably lost.
-                // Again, waiting twice as long each time (a busy printer is
-                // not flooded with M105s).
-                // The old pokes stay on the list: answers come in order, and
-                // a late one must not be taken for the new poke's.
-                let barrier = self
-                    .inflight
-                    .iter()
-                    .any(|t| matches!(t.kind, TxKind::Poke { barrier: true }));
-                self.stats.pokes += 1;
-                self.poke_replacements += 1;
-                self.pending_poke = Some(barrier);
-                return;
-            }
+        if let Some(due) = self.lost_poke_due_s()
+            && now >= due
+        {
+            // A poke out and nothing since: its answer was probably lost.
+            // Again, waiting twice as long each time (a busy printer is
+            // not flooded with M105s).
+            // The old pokes stay on the list: answers come in order, and
+            // a late one must not be taken for the new poke's.
+            let barrier = self
+                .inflight
+                .iter()
+                .any(|t| matches!(t.kind, TxKind::Poke { barrier: true }));
+            self.stats.pokes += 1;
+            self.poke_replacements += 1;
+            self.pending_poke = Some(barrier);
+            return;
         }
         let silent_from = self.last_rx_s.max(self.last_link_poke_s).max(front.sent_s);
         if now >= silent_from + t.link_s {
@@ -1400,7 +1424,9 @@ impl Protocol {
             return;
         }
         // A missing `ok`: probe soon, one poke at a time, one per line.
-        if self.may_quick_poke(&front) && now >= self.last_rx_s.max(front.sent_s) + self.quick_poke_s() {
+        if self.may_quick_poke(&front)
+            && now >= self.last_rx_s.max(front.sent_s) + self.quick_poke_s()
+        {
             self.stats.pokes += 1;
             self.quick_poked = front.live_n().map(|n| (n, front.sent_s));
             self.pending_poke = Some(false);

@@ -22,9 +22,15 @@ pub enum Reply {
     /// `Resend: 12`, `Resend:12` (Repetier, OctoPrint's simulator): no `ok`
     /// is implied; `rs 12`, `rs N12` (RepRapFirmware, Smoothieware): `rs` is
     /// never followed by one. `k` is `None` when the number is unreadable.
-    Resend { k: Option<usize>, rs: bool },
+    Resend {
+        k: Option<usize>,
+        rs: bool,
+    },
     /// An `Error:` line; `last_line` from `Last Line: L`.
-    Error { text: String, last_line: Option<i64> },
+    Error {
+        text: String,
+        last_line: Option<i64>,
+    },
     /// `!! …` (Klipper, Smoothieware halted): the firmware refuses to go on.
     Halted(String),
     /// `skip 12` (Repetier: a line it already has).
@@ -39,7 +45,10 @@ pub enum Reply {
     /// A temperature report without `ok` (auto-report, heat-up).
     Temps(Temps),
     FirmwareName(String),
-    Capability { name: String, on: bool },
+    Capability {
+        name: String,
+        on: bool,
+    },
     Other(String),
 }
 
@@ -136,24 +145,27 @@ pub fn classify(raw: &str) -> Reply {
     if let Some(n) = l.strip_prefix("skip ").and_then(number) {
         return Reply::Skip(n);
     }
-    if let Some(b) = l.strip_prefix("echo:busy:").or_else(|| l.strip_prefix("busy:")) {
+    if let Some(b) = l
+        .strip_prefix("echo:busy:")
+        .or_else(|| l.strip_prefix("busy:"))
+    {
         return Reply::Busy(b.trim().to_string());
     }
     if let Some(f) = l.strip_prefix("FIRMWARE_NAME:") {
         return Reply::FirmwareName(f.trim().to_string());
     }
-    if let Some(c) = l.strip_prefix("Cap:") {
-        if let Some((name, v)) = c.rsplit_once(':') {
-            return Reply::Capability {
-                name: name.to_string(),
-                on: v.trim() == "1",
-            };
-        }
+    if let Some(c) = l.strip_prefix("Cap:")
+        && let Some((name, v)) = c.rsplit_once(':')
+    {
+        return Reply::Capability {
+            name: name.to_string(),
+            on: v.trim() == "1",
+        };
     }
-    if l.starts_with("T:") || l.starts_with("B:") || l.contains(" T:") {
-        if let Some(t) = parse_temps(l) {
-            return Reply::Temps(t);
-        }
+    if (l.starts_with("T:") || l.starts_with("B:") || l.contains(" T:"))
+        && let Some(t) = parse_temps(l)
+    {
+        return Reply::Temps(t);
     }
     Reply::Other(l.to_string())
 }
@@ -178,7 +190,10 @@ mod tests {
         let Reply::Ok { temps: Some(t), .. } = classify("ok B:20.0 /60.0 T0:25.3 /200.0") else {
             panic!("Klipper's M105")
         };
-        assert_eq!((t.hotend_c, t.hotend_target_c, t.bed_target_c), (25.3, 200.0, 60.0));
+        assert_eq!(
+            (t.hotend_c, t.hotend_target_c, t.bed_target_c),
+            (25.3, 200.0, 60.0)
+        );
         for (l, k, rs) in [
             ("Resend: 12", 12, false),
             ("Resend:12", 12, false),
@@ -204,13 +219,25 @@ mod tests {
             }
         );
         assert_eq!(classify("skip 7"), Reply::Skip(7));
-        assert_eq!(classify("!! Must home axis first"), Reply::Halted("Must home axis first".into()));
-        assert_eq!(classify("echo:busy: processing"), Reply::Busy("processing".into()));
-        assert_eq!(classify("busy:processing"), Reply::Busy("processing".into()));
+        assert_eq!(
+            classify("!! Must home axis first"),
+            Reply::Halted("Must home axis first".into())
+        );
+        assert_eq!(
+            classify("echo:busy: processing"),
+            Reply::Busy("processing".into())
+        );
+        assert_eq!(
+            classify("busy:processing"),
+            Reply::Busy("processing".into())
+        );
         assert_eq!(classify("wait"), Reply::Wait);
         assert_eq!(classify(""), Reply::Idle);
         assert!(matches!(classify("T:20.1 E:0 W:?"), Reply::Temps(_)));
-        assert!(matches!(classify(" T:20.00 /0.00 B:20.00 /0.00 @:0 B@:0"), Reply::Temps(_)));
+        assert!(matches!(
+            classify(" T:20.00 /0.00 B:20.00 /0.00 @:0 B@:0"),
+            Reply::Temps(_)
+        ));
         assert_eq!(
             classify("Cap:AUTOREPORT_TEMP:1"),
             Reply::Capability {

@@ -95,7 +95,10 @@ fn rule2_surplus_ok_is_dropped() {
 #[test]
 fn rule2_early_and_stale_numbered_oks_are_harmless() {
     // Marlin 1.1 with ADVANCED_OK: the ok after a resend request names the queue head.
-    let mut p = Protocol::new(job(&["G1 X1", "G1 X2", "G1 X3"]), ProtocolOptions::default());
+    let mut p = Protocol::new(
+        job(&["G1 X1", "G1 X2", "G1 X3"]),
+        ProtocolOptions::default(),
+    );
     p.on_line("start", 0.0);
     tx(&mut p, 0.0);
     p.on_line("ok N0 P15 B3", 0.0);
@@ -169,7 +172,10 @@ fn rule3_error_with_last_line_alone_is_a_request() {
     p.on_line("Error: No Line Number with checksum, Last Line: 1", 0.1);
     // No `ok` comes; the retransmission goes after the short wait.
     let wait = p.next_deadline().unwrap() - 0.1;
-    assert!(wait > 0.0 && wait <= Timeouts::default().block_ok_max_s, "{wait}");
+    assert!(
+        wait > 0.0 && wait <= Timeouts::default().block_ok_max_s,
+        "{wait}"
+    );
     assert_eq!(tx(&mut p, 0.1), "");
     assert_eq!(tx(&mut p, 0.1 + wait), first);
     // A miss without a real `Resend:` teaches nothing.
@@ -240,7 +246,10 @@ fn rule4_rs_is_never_followed_by_ok() {
     let first = tx(&mut p, 0.0);
     p.on_line("rs N2\r", 0.1);
     let when = p.next_deadline().unwrap();
-    assert!(when > 0.1 && when - 0.1 <= Timeouts::default().block_ok_max_s, "{when}");
+    assert!(
+        when > 0.1 && when - 0.1 <= Timeouts::default().block_ok_max_s,
+        "{when}"
+    );
     assert_eq!(tx(&mut p, when), first);
     p.on_line("ok\r", 0.2);
     assert_eq!(tx(&mut p, 0.2), line(3, "G1 X2"));
@@ -271,7 +280,10 @@ fn rule6_a_lost_ok_costs_a_short_wait_not_the_watchdog() {
     tx(&mut p, 0.004);
     // The ok for line 3 is lost: a poke after a few round trips of silence.
     let when = p.next_deadline().unwrap();
-    assert!(when < 0.004 + Timeouts::default().quick_poke_max_s, "{when}");
+    assert!(
+        when < 0.004 + Timeouts::default().quick_poke_max_s,
+        "{when}"
+    );
     p.on_tick(when);
     assert_eq!(tx(&mut p, when), "M105\n");
     assert_eq!(p.stats().pokes, 1);
@@ -322,7 +334,11 @@ fn rule7_an_unconfirmed_cancel_gives_up() {
         tx(&mut p, now);
     }
     // Bounded: by the cancel's own limit, or sooner by the watchdog.
-    assert!(matches!(p.outcome(), Some(Outcome::Dead(_))), "{:?}", p.outcome());
+    assert!(
+        matches!(p.outcome(), Some(Outcome::Dead(_))),
+        "{:?}",
+        p.outcome()
+    );
     assert!(now <= 1.0 + t + 1.0, "{now}");
 }
 
@@ -353,7 +369,11 @@ fn rule8_silence_pokes_then_dead() {
         p.on_tick(t);
         tx(&mut p, t);
     }
-    assert!(matches!(p.outcome(), Some(Outcome::Dead(_))), "{:?}", p.outcome());
+    assert!(
+        matches!(p.outcome(), Some(Outcome::Dead(_))),
+        "{:?}",
+        p.outcome()
+    );
     assert_eq!(p.stats().timeouts, 5);
     // Five link timeouts of 10 s after the quick poke (ticks of 1 s).
     assert!((60.0..=62.0).contains(&t), "{t}");

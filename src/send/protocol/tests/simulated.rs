@@ -67,7 +67,9 @@ pub fn config(d: Dialect, faults: FaultPlan, seed: u64, advanced_ok: bool) -> Mo
 /// simulator's own discards (counted lines it threw away) kept in place.
 pub fn taken(rec: &[Executed]) -> Vec<&str> {
     rec.iter()
-        .filter(|e| e.n.is_some() && e.command.starts_with("G1 X") && e.command.ends_with(" F60000"))
+        .filter(|e| {
+            e.n.is_some() && e.command.starts_with("G1 X") && e.command.ends_with(" F60000")
+        })
         .map(|e| e.command.as_str())
         .collect()
 }
@@ -85,7 +87,13 @@ pub fn assert_exactly_once(run: &JobRun, job: &Job, what: &str) {
             &want[lo..(i + 4).min(want.len())]
         );
     }
-    assert_eq!(got.len(), want.len(), "{what}: {} of {} lines", got.len(), want.len());
+    assert_eq!(
+        got.len(),
+        want.len(),
+        "{what}: {} of {} lines",
+        got.len(),
+        want.len()
+    );
 }
 
 fn dialect() -> impl Strategy<Value = Dialect> {
@@ -152,7 +160,12 @@ fn reset_then_resume_every_dialect_with_a_banner() {
             at_line: vec![(1500, firmware_mocks::Fault::Reset)],
             ..noise(d)
         };
-        let run = run_job(&job, config(d, faults, 3, false), &ProtocolOptions::default(), Some(BAUD));
+        let run = run_job(
+            &job,
+            config(d, faults, 3, false),
+            &ProtocolOptions::default(),
+            Some(BAUD),
+        );
         assert_eq!(run.outcome(), Some(&Outcome::Done), "{}", d.name());
         assert_eq!(run.sessions.len(), 2, "{}", d.name());
         let Some(Outcome::Reset { resume_index }) = run.sessions[0].outcome else {
@@ -162,7 +175,12 @@ fn reset_then_resume_every_dialect_with_a_banner() {
         let second: Vec<&str> = taken(run.record_of(1));
         let want: Vec<String> = job.lines.iter().map(|l| l.text()).collect();
         // Nothing before the resume point was skipped in the first session…
-        assert!(first.len() >= resume_index, "{}: {} < {resume_index}", d.name(), first.len());
+        assert!(
+            first.len() >= resume_index,
+            "{}: {} < {resume_index}",
+            d.name(),
+            first.len()
+        );
         for (a, b) in first.iter().zip(&want) {
             assert_eq!(a, b, "{}", d.name());
         }
@@ -189,13 +207,32 @@ fn debug_one() {
     let seed: u64 = std::env::var("SEED").map_or(1, |s| s.parse().unwrap());
     let mut text = "M140 S60\nM104 S205\nG28\nM190 S60\nM109 S205\nG92 E0\n".to_string();
     for i in 0..200 {
-        text.push_str(&format!("G1 X{} Y{} E0.05 F3000\n", 20 + i % 50, 20 + i % 30));
+        text.push_str(&format!(
+            "G1 X{} Y{} E0.05 F3000\n",
+            20 + i % 50,
+            20 + i % 30
+        ));
     }
     let job = linted(&text);
-    let faults = FaultPlan { corrupt_out_rate: 0.0, ..noise(d) };
+    let faults = FaultPlan {
+        corrupt_out_rate: 0.0,
+        ..noise(d)
+    };
     let t0 = std::time::Instant::now();
-    let run = run_job(&job, config(d, faults, seed, true), &ProtocolOptions::default(), Some(BAUD));
-    eprintln!("{:?} in {:?}: {:?} {:?} sim {} s", run.outcome(), t0.elapsed(), run.sessions[0].stats, run.firmware.stats(), run.elapsed_s());
+    let run = run_job(
+        &job,
+        config(d, faults, seed, true),
+        &ProtocolOptions::default(),
+        Some(BAUD),
+    );
+    eprintln!(
+        "{:?} in {:?}: {:?} {:?} sim {} s",
+        run.outcome(),
+        t0.elapsed(),
+        run.sessions[0].stats,
+        run.firmware.stats(),
+        run.elapsed_s()
+    );
 }
 
 #[test]
@@ -207,7 +244,12 @@ fn debug_reset() {
         at_line: vec![(1500, firmware_mocks::Fault::Reset)],
         ..noise(d)
     };
-    let run = run_job(&job, config(d, faults, 3, false), &ProtocolOptions::default(), Some(BAUD));
+    let run = run_job(
+        &job,
+        config(d, faults, 3, false),
+        &ProtocolOptions::default(),
+        Some(BAUD),
+    );
     for s in &run.sessions {
         eprintln!("{:?}", s);
     }
@@ -226,7 +268,12 @@ fn debug_noisy() {
     let seed: u64 = std::env::var("SEED").map_or(1, |s| s.parse().unwrap());
     let job = linted(&moves(1500));
     let adv = std::env::var("ADV").is_ok();
-    let run = run_job(&job, config(d, noise(d), seed, adv), &ProtocolOptions::default(), Some(BAUD));
+    let run = run_job(
+        &job,
+        config(d, noise(d), seed, adv),
+        &ProtocolOptions::default(),
+        Some(BAUD),
+    );
     eprintln!("{:?} {:?}", run.outcome(), run.sessions[0]);
     assert_exactly_once(&run, &job, "debug");
 }
