@@ -222,7 +222,11 @@ impl Firmware {
             if at.is_some() || self.rng.chance(self.cfg.faults.corrupt_in_rate) {
                 self.corrupt_byte(&mut l);
                 if self.trace {
-                    eprintln!("{:10.4} fw: corrupted to {}", self.now_s, String::from_utf8_lossy(&l));
+                    eprintln!(
+                        "{:10.4} fw: corrupted to {}",
+                        self.now_s,
+                        String::from_utf8_lossy(&l)
+                    );
                 }
             }
         }
@@ -284,7 +288,10 @@ impl Firmware {
         }
         if gcode_n != self.last_n + 1 && !is_m110 {
             if self.trace {
-                eprintln!("fw: line number {gcode_n} after {} in {text:?}", self.last_n);
+                eprintln!(
+                    "fw: line number {gcode_n} after {} in {text:?}",
+                    self.last_n
+                );
             }
             self.stats.line_number_errors += 1;
             self.line_error(STR_ERR_LINE_NO);

@@ -375,7 +375,8 @@ impl Firmware {
         let mut bytes = line.as_bytes().to_vec();
         let spared = !self.cfg.faults.corrupt_requests
             && (line.starts_with("rs ") || line.starts_with("Resend"));
-        if !spared && (self.corrupt_next_reply || self.rng.chance(self.cfg.faults.corrupt_out_rate)) {
+        if !spared && (self.corrupt_next_reply || self.rng.chance(self.cfg.faults.corrupt_out_rate))
+        {
             self.corrupt_next_reply = false;
             if !bytes.is_empty() {
                 let i = self.rng.below(bytes.len());
