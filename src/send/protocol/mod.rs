@@ -31,7 +31,10 @@
 //!    the simulator's "No Line Number with checksum" that has no `Resend:`);
 //!    the request that follows it, and a repeated one, belong to the same
 //!    error block (Marlin's duplicate `Resend:`, Smoothieware's `rs` for each
-//!    line already on the wire). With plain `ok`s, one line is in flight and
+//!    line already on the wire). With ADVANCED_OK, a request for a line just
+//!    sent again comes from a line ahead of it on the wire only within a
+//!    round trip; later (Marlin busy heating reads its buffer late, and
+//!    empties it at the error, retransmission included) it is new. With plain `ok`s, one line is in flight and
 //!    the block answers it. A request for a line never sent, or an unreadable
 //!    one (a garbled reply), is taken as a rejection of the oldest line in
 //!    flight. Firmware that does not check line numbers (RepRapFirmware,
@@ -42,7 +45,9 @@
 //!    1.1, Prusa, Repetier and the simulator, not in some Marlin 2.0 builds,
 //!    never after `rs`. With plain `ok`s the retransmission waits for it at
 //!    most a few round trips ([`Timeouts::block_ok_max_s`]) so the two are
-//!    not confused; two misses in a row teach that this firmware sends none.
+//!    not confused; two misses in a row teach that this firmware sends none
+//!    (a block with an unreadable line in it is no miss: that was its `ok`,
+//!    garbled, most likely).
 //! 5. **Repetier's `skip n`** (a line it already has) is followed by an `ok`
 //!    that answers the skipped transmission.
 //! 6. **Missing `ok`s cost a short wait, not the watchdog.** When nothing has
@@ -191,6 +196,9 @@ struct Block {
     until_s: f64,
     /// When it opened: repeats extend it, up to [`MAX_BLOCK_HOLD_WAITS`] waits.
     opened_s: f64,
+    /// An unreadable line came while it was open: perhaps its `ok`, garbled
+    /// on the wire, so a missing `ok` teaches nothing.
+    garbled: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -524,6 +532,17 @@ impl Protocol {
         (BLOCK_OK_ROUND_TRIPS * rtt).clamp(BLOCK_WAIT_MIN_S, t.block_ok_max_s)
     }
 
+    /// How long after a retransmission a request for the same line can
+    /// still come from a line ahead of it on the wire, s: a typical round
+    /// trip (line out, answer back). Later, the retransmission was in the
+    /// printer's receive buffer when that request was made.
+    fn stale_request_reach_s(&self) -> f64 {
+        let t = &self.opts.timeouts;
+        self.round_trip_s()
+            .unwrap_or(t.block_ok_max_s)
+            .clamp(BLOCK_WAIT_MIN_S, t.block_ok_max_s)
+    }
+
     fn windowed(&self) -> bool {
         self.traits.advanced_ok
             && self.opts.use_advanced_ok
@@ -650,7 +669,12 @@ impl Protocol {
             }
             Reply::Wait => self.wait_s = now,
             Reply::Idle => {}
-            Reply::Other(l) => self.event(Event::Message(l)),
+            Reply::Other(l) => {
+                if let Some(b) = &mut self.block {
+                    b.garbled = true;
+                }
+                self.event(Event::Message(l));
+            }
         }
         self.after_ack(now);
     }
@@ -937,17 +961,20 @@ impl Protocol {
             }
             return;
         }
+        let in_reach_s = self.stale_request_reach_s();
         if let Some((r, at)) = self.last_rewind
             && self.windowed()
             && r == k
             && self
                 .live_numbered()
-                .any(|t| t.n() == Some(k) && t.sent_s >= at)
+                .any(|t| t.n() == Some(k) && t.sent_s >= at && now < t.sent_s + in_reach_s)
         {
             // A stale request, from a line sent before the retransmission
-            // of k, most likely. If it was the retransmission's own
-            // refusal (a printer busy heating reads its buffer late), a
-            // quick poke soon settles it: k is asked for again after it.
+            // of k and read before the retransmission reached the printer.
+            // One that comes later (a printer busy heating reads its buffer
+            // late) was answered with the retransmission already in the
+            // receive buffer, which Marlin empties at every line error: it
+            // is a new request (below).
             self.stats.resends_collapsed += 1;
             self.quick_poked = None;
             self.poke_replacements = 0;
@@ -1004,6 +1031,7 @@ impl Protocol {
             hold: true,
             until_s: now + wait_s,
             opened_s: now,
+            garbled: false,
         });
     }
 
@@ -1034,6 +1062,7 @@ impl Protocol {
                     hold: true,
                     until_s: now + self.block_ok_wait_s(),
                     opened_s: now,
+                    garbled: false,
                 });
             }
         }
@@ -1175,8 +1204,10 @@ impl Protocol {
                 // The wait for duplicates is over; a request from now on is new.
                 self.block = None;
             } else {
-                if b.expect_ok && b.requests > 0 {
-                    // No `ok` after the resend request.
+                if b.expect_ok && b.requests > 0 && !b.garbled {
+                    // No `ok` after the resend request (and no garbled
+                    // line that could have been it: two such blocks in a
+                    // row on a noisy link would teach a wrong rule for good).
                     self.traits.block_ok_misses += 1;
                     if self.opts.ok_after_resend.is_none() && self.traits.block_ok_misses >= 2 {
                         self.traits.ok_after_resend = Some(false);

@@ -451,3 +451,80 @@ fn advanced_ok_fills_the_receive_buffer() {
 }
 
 mod simulated;
+
+#[test]
+fn rule4_a_garbled_line_in_the_block_may_have_been_its_ok() {
+    // Marlin 1.1 on a noisy link: the `ok` after `Resend:` arrives garbled,
+    // twice in a row. That teaches nothing: the next block is still held.
+    let mut p = connected(&["G1 X1", "G1 X2", "G1 X3"], ProtocolOptions::default());
+    let first = tx(&mut p, 0.0);
+    for (round, garbled) in ["o;", "oG", "ok"].iter().enumerate() {
+        let t = 1.0 + round as f64;
+        p.on_line("Error:checksum mismatch, Last Line: 1", t);
+        p.on_line("Resend: 2", t);
+        assert_eq!(tx(&mut p, t), "", "round {round}");
+        p.on_line(garbled, t);
+        // The real `ok` closes the block at once; a garbled one at the wait's end.
+        let until = if round < 2 {
+            p.next_deadline().unwrap()
+        } else {
+            t
+        };
+        assert_eq!(tx(&mut p, until), first, "round {round}");
+        let learnt = (round == 2).then_some(true);
+        assert_eq!(p.ok_after_resend(), learnt, "round {round}");
+    }
+}
+
+/// With ADVANCED_OK: line 2 refused and sent again at `t`.
+fn windowed_after_a_rewind(t: f64) -> (Protocol, String) {
+    let mut p = Protocol::new(
+        job(&["G1 X1", "G1 X2", "G1 X3"]),
+        ProtocolOptions::default(),
+    );
+    p.on_line("start", 0.0);
+    tx(&mut p, 0.0);
+    p.on_line("ok N0 P15 B3", 0.0);
+    tx(&mut p, 0.0);
+    p.on_line("ok N1 P15 B3", 0.001);
+    let burst = tx(&mut p, 0.001);
+    assert!(burst.starts_with(&line(2, "G1 X1")), "{burst}");
+    p.on_line("Error:checksum mismatch, Last Line: 1", t - 0.01);
+    p.on_line("Resend: 2", t - 0.01);
+    p.on_line("ok", t - 0.01);
+    let again = tx(&mut p, t);
+    assert!(again.starts_with(&line(2, "G1 X1")), "{again}");
+    (p, again)
+}
+
+#[test]
+fn rule3_a_late_request_for_the_retransmitted_line_is_new() {
+    // A line already on the wire when the request came is refused again as
+    // the retransmission follows it: collapsed, nothing sent twice.
+    let (mut p, _) = windowed_after_a_rewind(1.0);
+    p.on_line(
+        "Error:Line Number is not Last Line Number+1, Last Line: 1",
+        1.001,
+    );
+    p.on_line("Resend: 2", 1.001);
+    p.on_line("ok", 1.001);
+    assert_eq!(tx(&mut p, 1.1), "");
+    // Marlin busy heating reads that stale line 14 s later, with the
+    // retransmission in its receive buffer, and empties the buffer: the
+    // request is new, and the lines go again at once (not after the
+    // heating allowance of the watchdog).
+    let (mut p, again) = windowed_after_a_rewind(1.0);
+    p.on_line("ok N1 P15 B3", 15.0);
+    p.on_line(
+        "Error:Line Number is not Last Line Number+1, Last Line: 1",
+        15.0,
+    );
+    p.on_line("Resend: 2", 15.0);
+    p.on_line("ok", 15.0);
+    let until = p.next_deadline().unwrap();
+    assert!(
+        until - 15.0 <= Timeouts::default().block_ok_max_s,
+        "{until}"
+    );
+    assert_eq!(tx(&mut p, until), again);
+}
