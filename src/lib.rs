@@ -12,6 +12,8 @@ pub mod mesh;
 pub mod pattern;
 pub mod prepare;
 pub mod printer;
+#[cfg(test)]
+pub(crate) mod proptest_seed;
 pub mod render;
 pub mod send;
 pub mod shell;

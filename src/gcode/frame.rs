@@ -77,6 +77,7 @@ mod props {
     use proptest::prelude::*;
 
     proptest! {
+        #![proptest_config(crate::proptest_seed::config(256))]
         #[test]
         fn any_single_byte_change_breaks_the_checksum(
             n in 0i64..1_000_000,

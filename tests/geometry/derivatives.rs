@@ -361,7 +361,7 @@ fn random_cortie(v: &[f64; 12], nodules: Option<&[f64; 5]>) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_seed::config(48))]
 
     /// Random Cortie parameters over the documented ranges, with random
     /// nodules: the base's second derivatives agree with differences, and

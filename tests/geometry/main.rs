@@ -4,6 +4,9 @@ mod body;
 mod cli;
 mod derivatives;
 mod models;
+/// The fixed proptest seed (see the file).
+#[path = "../../src/proptest_seed.rs"]
+mod proptest_seed;
 mod relief;
 mod volume;
 

@@ -177,7 +177,7 @@ fn cortie_text(v: &[f64; 11]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_seed::config(24))]
 
     /// Random Cortie parameters from (and a little beyond) the documented
     /// ranges: never a panic; every accepted spec builds a closed solid,

@@ -269,6 +269,7 @@ mod props {
     }
 
     proptest! {
+        #![proptest_config(crate::proptest_seed::config(256))]
         #[test]
         fn print_parse_print_is_the_identity(c in command()) {
             let text = c.to_string();

@@ -117,6 +117,7 @@ mod props {
     }
 
     proptest! {
+        #![proptest_config(crate::proptest_seed::config(256))]
         /// The lint only makes changes that keep every value the firmware reads.
         #[test]
         fn sent_values_are_the_files_values(

@@ -1,5 +1,10 @@
 //! The sender against every dialect of the mock, in simulated time
 //! ([`crate::send::sim`]): properties over seeds and dialects.
+//!
+//! The cases come from a fixed seed (`crate::proptest_seed`; set
+//! `SHELLPRINT_PROPTEST_SEED` to explore others). To read a failing case,
+//! run that one test with `SHELLPRINT_SIM_TRACE=1` (every line each way)
+//! and `FIRMWARE_MOCK_TRACE=1` (every line the mock reads), `--nocapture`.
 
 use crate::gcode::lint::{Job, MachineLimits, lint};
 use crate::send::protocol::{Outcome, ProtocolOptions};
@@ -101,7 +106,7 @@ fn dialect() -> impl Strategy<Value = Dialect> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(crate::proptest_seed::config(24))]
 
     /// Every line once and in order through noise, no stall beyond a short
     /// bounded wait, never the watchdog.
@@ -198,82 +203,4 @@ fn reset_then_resume_every_dialect_with_a_banner() {
             &rest[..3.min(rest.len())]
         );
     }
-}
-
-#[test]
-#[ignore]
-fn debug_one() {
-    let d = Dialect::from_name(&std::env::var("D").unwrap_or("marlin2".into())).unwrap();
-    let seed: u64 = std::env::var("SEED").map_or(1, |s| s.parse().unwrap());
-    let mut text = "M140 S60\nM104 S205\nG28\nM190 S60\nM109 S205\nG92 E0\n".to_string();
-    for i in 0..200 {
-        text.push_str(&format!(
-            "G1 X{} Y{} E0.05 F3000\n",
-            20 + i % 50,
-            20 + i % 30
-        ));
-    }
-    let job = linted(&text);
-    let faults = FaultPlan {
-        corrupt_out_rate: 0.0,
-        ..noise(d)
-    };
-    let t0 = std::time::Instant::now();
-    let run = run_job(
-        &job,
-        config(d, faults, seed, true),
-        &ProtocolOptions::default(),
-        Some(BAUD),
-    );
-    eprintln!(
-        "{:?} in {:?}: {:?} {:?} sim {} s",
-        run.outcome(),
-        t0.elapsed(),
-        run.sessions[0].stats,
-        run.firmware.stats(),
-        run.elapsed_s()
-    );
-}
-
-#[test]
-#[ignore]
-fn debug_reset() {
-    let d = Dialect::from_name(&std::env::var("D").unwrap_or("repetier".into())).unwrap();
-    let job = linted(&moves(3000));
-    let faults = FaultPlan {
-        at_line: vec![(1500, firmware_mocks::Fault::Reset)],
-        ..noise(d)
-    };
-    let run = run_job(
-        &job,
-        config(d, faults, 3, false),
-        &ProtocolOptions::default(),
-        Some(BAUD),
-    );
-    for s in &run.sessions {
-        eprintln!("{:?}", s);
-    }
-    eprintln!("{:?}", run.firmware.stats());
-    let rec = run.record_of(1);
-    for e in rec.iter().take(40) {
-        eprintln!("{:?}", e);
-    }
-    eprintln!("... {} records; last {:?}", rec.len(), rec.last());
-}
-
-#[test]
-#[ignore]
-fn debug_noisy() {
-    let d = Dialect::from_name(&std::env::var("D").unwrap_or("host-sim".into())).unwrap();
-    let seed: u64 = std::env::var("SEED").map_or(1, |s| s.parse().unwrap());
-    let job = linted(&moves(1500));
-    let adv = std::env::var("ADV").is_ok();
-    let run = run_job(
-        &job,
-        config(d, noise(d), seed, adv),
-        &ProtocolOptions::default(),
-        Some(BAUD),
-    );
-    eprintln!("{:?} {:?}", run.outcome(), run.sessions[0]);
-    assert_exactly_once(&run, &job, "debug");
 }
