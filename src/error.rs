@@ -16,21 +16,21 @@ pub enum Error {
     #[error("unknown preset `{name}`; run `shellprint presets` to list them")]
     UnknownPreset { name: String },
 
-    /// An input that cannot be read (missing, unreadable): the user's.
-    #[error("{path}: {source}")]
+    /// An input that cannot be read (missing, unreadable): the user's. The OS
+    /// error is part of the message, not a separate cause: a chain printer
+    /// (`{:#}`) would otherwise say it twice.
+    #[error("{path}: {error}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
 
     /// An output that could not be written (disk full, file-size limit,
     /// permissions): a failure of the machine, not of the input.
-    #[error("writing {path}: {source}")]
+    #[error("writing {path}: {error}")]
     Write {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
 
     /// The mesh at this tolerance would be larger than allowed.
@@ -57,17 +57,17 @@ impl Error {
         }
     }
 
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            error,
         }
     }
 
-    pub fn write(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn write(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         Error::Write {
             path: path.into(),
-            source,
+            error,
         }
     }
 

@@ -14,6 +14,8 @@ pub mod pattern;
 pub mod prepare;
 pub mod preview;
 pub mod printer;
+#[cfg(test)]
+pub(crate) mod proptest_seed;
 pub mod render;
 pub mod send;
 pub mod shell;
