@@ -15,6 +15,7 @@ pub mod printer;
 pub mod render;
 pub mod send;
 pub mod shell;
+pub mod slice;
 pub mod tolerances;
 
 pub use error::{Error, ErrorClass, Result};

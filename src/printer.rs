@@ -143,8 +143,9 @@ impl MachineLimits {
 /// The `[machine]` table, as profiles name it.
 pub type Machine = MachineLimits;
 
-/// What a slicer needs for an FDM machine.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// What a slicer needs for an FDM machine. Fields after `fan_fraction` are
+/// optional: a profile that leaves them out gets the defaults named on each.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fdm {
     pub nozzle_diameter_mm: f64,
@@ -170,6 +171,261 @@ pub struct Fdm {
     pub retract_speed_mm_s: f64,
     /// Part-cooling fan, 0..=1.
     pub fan_fraction: f64,
+    /// M82 (`absolute`) or M83 (`relative`, default) extrusion.
+    #[serde(default)]
+    pub extrusion_mode: ExtrusionMode,
+    /// Sparse infill pattern: `rectilinear` (default) or `gyroid`.
+    #[serde(default)]
+    pub infill_pattern: InfillPattern,
+    /// What to do where the part overhangs past `overhang_max_deg`:
+    /// `auto` (default) builds supports, `refuse` stops with the overhang
+    /// report, `off` prints without.
+    #[serde(default)]
+    pub supports: SupportPolicy,
+    /// Support lines this far apart, mm (default 2.0).
+    #[serde(default = "defaults::support_spacing_mm")]
+    pub support_spacing_mm: f64,
+    /// Horizontal gap between support and part, mm (default 0.6).
+    #[serde(default = "defaults::support_xy_gap_mm")]
+    pub support_xy_gap_mm: f64,
+    /// Layers left empty between support and the part above and below (default 1).
+    #[serde(default = "defaults::support_z_gap_layers")]
+    pub support_z_gap_layers: u32,
+    /// Skirt loops around the first layer (default 1; 0 for none).
+    #[serde(default = "defaults::skirt_loops")]
+    pub skirt_loops: u32,
+    /// Gap between the skirt and the part, mm (default 3.0).
+    #[serde(default = "defaults::skirt_distance_mm")]
+    pub skirt_distance_mm: f64,
+    /// Brim width on the first layer, mm (default 0: none).
+    #[serde(default)]
+    pub brim_width_mm: f64,
+    /// Where loops start: `aligned` (default: each loop starts nearest the
+    /// previous layer's seam), `nearest` (nearest the nozzle) or `rear`.
+    #[serde(default)]
+    pub seam: SeamPosition,
+    /// Travels longer than this retract, unless they stay over the layer's
+    /// material, mm (default 1.5).
+    #[serde(default = "defaults::retract_before_travel_mm")]
+    pub retract_before_travel_mm: f64,
+    /// Lift the nozzle this much on retracted travels, mm (default 0: no z-hop).
+    #[serde(default)]
+    pub z_hop_mm: f64,
+    /// Layers printed with the fan off, from the first (default 1).
+    #[serde(default = "defaults::fan_off_layers")]
+    pub fan_off_layers: u32,
+    /// Infill lines overlap the innermost perimeter by this share of a line (default 0.25).
+    #[serde(default = "defaults::infill_overlap_fraction")]
+    pub infill_overlap_fraction: f64,
+    /// Print acceleration for the time estimate, mm/s² (default 1000).
+    #[serde(default = "defaults::acceleration_mm_s2")]
+    pub acceleration_mm_s2: f64,
+    /// Travel acceleration for the time estimate, mm/s² (default 1250).
+    #[serde(default = "defaults::travel_acceleration_mm_s2")]
+    pub travel_acceleration_mm_s2: f64,
+    /// Marlin's junction deviation, for the time estimate, mm (default 0.013).
+    #[serde(default = "defaults::junction_deviation_mm")]
+    pub junction_deviation_mm: f64,
+    /// Filament density for the weight in the header, g/cm³ (default 1.24, PLA).
+    #[serde(default = "defaults::filament_density_g_cm3")]
+    pub filament_density_g_cm3: f64,
+    /// Toolpaths deviate from the sliced contours by at most this, mm
+    /// (default 0.0125, PrusaSlicer's G-code resolution).
+    #[serde(default = "defaults::gcode_resolution_mm")]
+    pub gcode_resolution_mm: f64,
+    /// G-code before the print, one command a line; `{name}` is replaced by
+    /// the [fdm] or [machine] number of that name (e.g.
+    /// `{first_layer_bed_temp_c}`, `{bed_x_mm}`). Default: a generic Marlin start.
+    #[serde(default = "defaults::start_gcode")]
+    pub start_gcode: String,
+    /// G-code after the print (after the slicer's retract, lift and park),
+    /// with the same placeholders. Default: heaters, fan and motors off.
+    #[serde(default = "defaults::end_gcode")]
+    pub end_gcode: String,
+}
+
+/// M82 or M83.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExtrusionMode {
+    Absolute,
+    #[default]
+    Relative,
+}
+
+/// Sparse infill patterns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InfillPattern {
+    #[default]
+    Rectilinear,
+    Gyroid,
+}
+
+/// What the slicer does with overhangs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SupportPolicy {
+    #[default]
+    Auto,
+    Refuse,
+    Off,
+}
+
+/// Where perimeter loops start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SeamPosition {
+    #[default]
+    Aligned,
+    Nearest,
+    Rear,
+}
+
+/// Defaults of the optional `[fdm]` fields.
+mod defaults {
+    pub fn support_spacing_mm() -> f64 {
+        2.0
+    }
+    pub fn support_xy_gap_mm() -> f64 {
+        0.6
+    }
+    pub fn support_z_gap_layers() -> u32 {
+        1
+    }
+    pub fn skirt_loops() -> u32 {
+        1
+    }
+    pub fn skirt_distance_mm() -> f64 {
+        3.0
+    }
+    pub fn retract_before_travel_mm() -> f64 {
+        1.5
+    }
+    pub fn fan_off_layers() -> u32 {
+        1
+    }
+    pub fn infill_overlap_fraction() -> f64 {
+        0.25
+    }
+    pub fn acceleration_mm_s2() -> f64 {
+        1000.0
+    }
+    pub fn travel_acceleration_mm_s2() -> f64 {
+        1250.0
+    }
+    pub fn junction_deviation_mm() -> f64 {
+        0.013
+    }
+    pub fn filament_density_g_cm3() -> f64 {
+        1.24
+    }
+    pub fn gcode_resolution_mm() -> f64 {
+        0.0125
+    }
+    pub fn start_gcode() -> String {
+        "G90\nM140 S{first_layer_bed_temp_c}\nM104 S{first_layer_hotend_temp_c}\nG28\n\
+         M190 S{first_layer_bed_temp_c}\nM109 S{first_layer_hotend_temp_c}\nG92 E0"
+            .into()
+    }
+    pub fn end_gcode() -> String {
+        "M104 S0\nM140 S0\nM107\nM84".into()
+    }
+}
+
+/// Limits of the optional `[fdm]` fields, so that no profile can ask for
+/// endless loops or unbounded work.
+pub const MAX_PERIMETERS: u32 = 50;
+pub const MAX_SOLID_LAYERS: u32 = 100;
+pub const MAX_SKIRT_LOOPS: u32 = 20;
+/// Longest start or end template, bytes.
+pub const MAX_TEMPLATE_BYTES: usize = 16 * 1024;
+
+impl Fdm {
+    /// Ranges of the slicing fields; `Err((field, message))`.
+    pub fn validate_slicing(&self) -> std::result::Result<(), (&'static str, String)> {
+        let positive = |field: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((field, format!("must be a positive number, got {v}")))
+            }
+        };
+        let non_negative = |field: &'static str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err((field, format!("must be zero or more, got {v}")))
+            }
+        };
+        positive("fdm.support_spacing_mm", self.support_spacing_mm)?;
+        positive("fdm.acceleration_mm_s2", self.acceleration_mm_s2)?;
+        positive("fdm.travel_acceleration_mm_s2", self.travel_acceleration_mm_s2)?;
+        positive("fdm.junction_deviation_mm", self.junction_deviation_mm)?;
+        positive("fdm.filament_density_g_cm3", self.filament_density_g_cm3)?;
+        positive("fdm.gcode_resolution_mm", self.gcode_resolution_mm)?;
+        positive("fdm.retract_speed_mm_s", self.retract_speed_mm_s)?;
+        for (field, v) in [
+            ("fdm.support_xy_gap_mm", self.support_xy_gap_mm),
+            ("fdm.skirt_distance_mm", self.skirt_distance_mm),
+            ("fdm.brim_width_mm", self.brim_width_mm),
+            ("fdm.retract_before_travel_mm", self.retract_before_travel_mm),
+            ("fdm.z_hop_mm", self.z_hop_mm),
+            ("fdm.retract_length_mm", self.retract_length_mm),
+        ] {
+            non_negative(field, v)?;
+        }
+        if self.first_layer_height_mm > self.nozzle_diameter_mm {
+            return Err((
+                "fdm.first_layer_height_mm",
+                "must not exceed fdm.nozzle_diameter_mm".into(),
+            ));
+        }
+        for (field, w) in [
+            ("fdm.extrusion_width_mm", self.extrusion_width_mm),
+            (
+                "fdm.first_layer_extrusion_width_mm",
+                self.first_layer_extrusion_width_mm,
+            ),
+        ] {
+            // The bead is a stadium: it must be wider than it is high.
+            if w < self.layer_height_mm.max(self.first_layer_height_mm) {
+                return Err((field, "must be at least the layer height".into()));
+            }
+            if w > 3.0 * self.nozzle_diameter_mm {
+                return Err((field, "must not exceed three nozzle diameters".into()));
+            }
+        }
+        if self.gcode_resolution_mm > self.extrusion_width_mm {
+            return Err((
+                "fdm.gcode_resolution_mm",
+                "must not exceed fdm.extrusion_width_mm".into(),
+            ));
+        }
+        for (field, v, max) in [
+            ("fdm.perimeters", self.perimeters, MAX_PERIMETERS),
+            ("fdm.top_layers", self.top_layers, MAX_SOLID_LAYERS),
+            ("fdm.bottom_layers", self.bottom_layers, MAX_SOLID_LAYERS),
+            ("fdm.skirt_loops", self.skirt_loops, MAX_SKIRT_LOOPS),
+            ("fdm.support_z_gap_layers", self.support_z_gap_layers, 10),
+        ] {
+            if v > max {
+                return Err((field, format!("must be at most {max}, got {v}")));
+            }
+        }
+        if self.perimeters == 0 {
+            return Err(("fdm.perimeters", "must be at least 1".into()));
+        }
+        for (field, t) in [
+            ("fdm.start_gcode", &self.start_gcode),
+            ("fdm.end_gcode", &self.end_gcode),
+        ] {
+            if t.len() > MAX_TEMPLATE_BYTES {
+                return Err((field, format!("longer than {MAX_TEMPLATE_BYTES} bytes")));
+            }
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -351,11 +607,13 @@ impl Profile {
             for (field, v) in [
                 ("fdm.infill_fraction", f.infill_fraction),
                 ("fdm.fan_fraction", f.fan_fraction),
+                ("fdm.infill_overlap_fraction", f.infill_overlap_fraction),
             ] {
                 if !(0.0..=1.0).contains(&v) {
                     return Err(bad(field, format!("must lie in 0..=1, got {v}")));
                 }
             }
+            f.validate_slicing().map_err(|(field, m)| bad(field, m))?;
         }
         Ok(())
     }

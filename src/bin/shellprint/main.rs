@@ -10,7 +10,9 @@ mod generate;
 mod out;
 mod pattern;
 mod presets;
+mod print;
 mod send;
+mod slice;
 
 #[derive(Parser)]
 #[command(
@@ -37,6 +39,10 @@ enum Command {
     Check(check::CheckArgs),
     /// Simulate a pigmentation pattern and write it as a PNG.
     Pattern(pattern::PatternArgs),
+    /// Slice a shell (preset or spec) or an STL/3MF file into Marlin G-code.
+    Slice(Box<slice::SliceArgs>),
+    /// Generate, check, slice and send a shell to a printer (or `--port mock`).
+    Print(Box<print::PrintArgs>),
 }
 
 /// Exit codes, as documented in the README.
@@ -70,6 +76,8 @@ fn main() -> ExitCode {
         Command::Ports => send::ports(),
         Command::Check(args) => check::run(&args),
         Command::Pattern(args) => pattern::run(args),
+        Command::Slice(args) => slice::run(&args),
+        Command::Print(args) => print::run(*args),
     };
     match result {
         Ok(code) => code,
