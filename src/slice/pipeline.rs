@@ -67,7 +67,17 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
     let (raw, mesh_stats) = contours::slice_mesh(&placed, &zs)?;
     drop(placed);
     report.mesh = mesh_stats;
-    let slices: Vec<Shapes> = raw.par_iter().map(|c| poly::union_contours(c)).collect();
+    // The toolpaths follow the contours to the G-code resolution; the
+    // polygon stages need no finer ones (half of it leaves the other half
+    // for the loops' own simplification).
+    let tol = 0.5 * f.gcode_resolution_mm;
+    let slices: Vec<Shapes> = raw
+        .par_iter()
+        .map(|c| {
+            let simple: Vec<_> = c.iter().map(|c| poly::simplify_closed(c, tol)).collect();
+            poly::union_contours(&simple)
+        })
+        .collect();
     drop(raw);
     lap("contours", &mut report);
     // Trailing empty layers (a part whose top is a point) are not printed.
@@ -152,7 +162,7 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
                 }
                 SupportPolicy::Auto => {
                     report.supports_built = true;
-                    supports::regions(slices, &over, &sp)
+                    supports::regions(slices, &over, &sp, res)
                 }
                 _ => vec![Vec::new(); keep],
             }
@@ -317,7 +327,7 @@ fn skirt_and_brim(opts: &SliceOptions, first: &Shapes, support: &Shapes, g: Line
     let brim_loops = (f.brim_width_mm / g.spacing_mm).floor() as u32;
     for k in (0..f.skirt_loops).rev() {
         let d = f.brim_width_mm + f.skirt_distance_mm + 0.5 * g.width_mm + f64::from(k) * g.spacing_mm;
-        for s in poly::offset(&footprint, d) {
+        for s in poly::offset_round(&footprint, d) {
             loops.push(s[0].clone());
         }
     }

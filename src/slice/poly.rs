@@ -12,6 +12,7 @@ use i_overlay::core::overlay::{Overlay, ShapeType};
 use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::i_float::int::angle::Angle;
 use i_overlay::i_float::int::point::IntPoint;
+use i_overlay::mesh::int::arc::ArcOptions;
 use i_overlay::mesh::int::outline::offset::IntOutlineOffset;
 use i_overlay::mesh::int::style::{IntLineJoin, IntOutlineStyle};
 use i_overlay::string::clip::{ClipRule, IntClip};
@@ -22,8 +23,9 @@ pub const UNIT_MM: f64 = 1e-4;
 /// ±2³⁰ units = ±107 m; a printer bed is far smaller).
 pub const MAX_COORD_MM: f64 = 10_000.0;
 /// Miter joins on offsets down to this interior angle; sharper corners are
-/// clipped (as PrusaSlicer's miter limit of 3 does).
-const MITER_MIN_ANGLE_RAD: f64 = 0.35;
+/// clipped: a corner sticks out at most 1/sin(0.34) ≈ 3 offsets, PrusaSlicer's
+/// miter limit.
+const MITER_MIN_ANGLE_RAD: f64 = 0.68;
 
 pub type Point = IntPoint<i32>;
 /// A closed contour (the last point joins the first).
@@ -173,6 +175,17 @@ pub fn intersection(a: &[Shape], b: &[Shape]) -> Shapes {
 
 /// Grows (`delta_mm` > 0) or shrinks (< 0) shapes, with clipped miter joins.
 pub fn offset(shapes: &[Shape], delta_mm: f64) -> Shapes {
+    let join = Angle::from_radians(MITER_MIN_ANGLE_RAD).map_or(IntLineJoin::Bevel, IntLineJoin::Miter);
+    outline(shapes, delta_mm, join)
+}
+
+/// Grows or shrinks shapes with round joins: for large distances (skirt,
+/// support gaps), where miters would grow spikes at sharp corners.
+pub fn offset_round(shapes: &[Shape], delta_mm: f64) -> Shapes {
+    outline(shapes, delta_mm, IntLineJoin::Round(ArcOptions::default()))
+}
+
+fn outline(shapes: &[Shape], delta_mm: f64, join: IntLineJoin) -> Shapes {
     if shapes.is_empty() {
         return Vec::new();
     }
@@ -180,10 +193,17 @@ pub fn offset(shapes: &[Shape], delta_mm: f64) -> Shapes {
     if d == 0 {
         return shapes.to_vec();
     }
-    let join = Angle::from_radians(MITER_MIN_ANGLE_RAD).map_or(IntLineJoin::Bevel, IntLineJoin::Miter);
     let style = IntOutlineStyle::new(d).line_join(join);
     // Out-of-range input was refused when the layer was built (MAX_COORD_MM).
     shapes.outline(&style).unwrap_or_default()
+}
+
+/// Every contour simplified to `tol_mm` (see [`simplify_closed`]).
+pub fn simplify_shapes(shapes: &[Shape], tol_mm: f64) -> Shapes {
+    shapes
+        .iter()
+        .map(|s| s.iter().map(|c| simplify_closed(c, tol_mm)).collect())
+        .collect()
 }
 
 /// Shrinks then grows by `radius_mm`: drops parts narrower than twice the

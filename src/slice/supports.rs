@@ -42,11 +42,23 @@ pub fn overhangs(slices: &[Shapes], heights_mm: &[f64], p: &SupportParams) -> Ve
 }
 
 /// The support region of every layer, top down.
-pub fn regions(slices: &[Shapes], overhangs: &[Overhang], p: &SupportParams) -> Vec<Shapes> {
+pub fn regions(slices: &[Shapes], overhangs: &[Overhang], p: &SupportParams, resolution_mm: f64) -> Vec<Shapes> {
+    use rayon::prelude::*;
     let n = slices.len();
+    let gap = p.z_gap_layers;
+    // Keep clear of the part in each layer and the `gap` layers below
+    // (support that lands on the part stops a gap above it): independent
+    // per layer, so computed in parallel before the top-down pass.
+    let keep_out: Vec<Shapes> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let below = (1..=gap.min(i)).map(|k| &slices[i - k]);
+            let part = poly::union_all(std::iter::once(&slices[i]).chain(below));
+            poly::offset_round(&part, p.xy_gap_mm)
+        })
+        .collect();
     let mut out: Vec<Shapes> = vec![Vec::new(); n];
     let mut carried: Shapes = Vec::new();
-    let gap = p.z_gap_layers;
     for i in (0..n).rev() {
         // Overhangs of layer j need support up to layer j − 1 − gap.
         let j = i + 1 + gap;
@@ -56,17 +68,12 @@ pub fn regions(slices: &[Shapes], overhangs: &[Overhang], p: &SupportParams) -> 
         if carried.is_empty() {
             continue;
         }
-        // Keep clear of the part in this layer and the `gap` layers below
-        // (support that lands on the part stops a gap above it).
-        let mut keep_out = slices[i].clone();
-        for k in 1..=gap.min(i) {
-            keep_out = poly::union(&keep_out, &slices[i - k]);
-        }
-        carried = poly::difference(&carried, &poly::offset(&keep_out, p.xy_gap_mm));
-        carried = poly::opening(&carried, 0.5 * p.min_width_mm);
+        carried = poly::simplify_shapes(&poly::difference(&carried, &keep_out[i]), resolution_mm);
         out[i] = carried.clone();
     }
-    out
+    out.into_par_iter()
+        .map(|s| poly::opening(&s, 0.5 * p.min_width_mm))
+        .collect()
 }
 
 #[cfg(test)]
@@ -98,7 +105,7 @@ mod tests {
         // The ledge overhangs by 10 mm less the 0.2 mm a 45° wall may step.
         assert!((o[20].area_mm2 - 98.0).abs() < 0.1, "{}", o[20].area_mm2);
         assert!(o[21].area_mm2 < 1e-6);
-        let s = regions(&slices, &o, &params());
+        let s = regions(&slices, &o, &params(), 0.0125);
         // Support up to layer 18 (layer 19 is the z gap), 0.5 mm clear of the post.
         assert!(s[19].is_empty());
         let a = area_mm2(&s[18]);
