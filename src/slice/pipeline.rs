@@ -23,6 +23,8 @@ use std::time::Instant;
 
 /// Overhang areas below this (mm² per layer) are numerical slivers.
 const MIN_OVERHANG_MM2: f64 = 0.5;
+/// Outlines for coverage and overhangs are simplified to this share of a line width.
+const COARSE_FRACTION: f64 = 0.1;
 /// Progress callback: (stage, done, total).
 pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
 
@@ -125,7 +127,13 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
         .map(|p| poly::union_all(p.islands.iter().map(|i| &i.fill)))
         .collect();
     let spacing = line_spacing_mm(f.extrusion_width_mm, f.layer_height_mm);
-    let split = regions::classify(slices, &fills, f.top_layers as usize, f.bottom_layers as usize, spacing);
+    // Which layers cover which, and where the part overhangs, need no
+    // finer outlines than a tenth of a line: coarser polygons, fewer points.
+    let coarse: Vec<Shapes> = slices
+        .par_iter()
+        .map(|s| poly::simplify_shapes(s, COARSE_FRACTION * f.extrusion_width_mm))
+        .collect();
+    let split = regions::classify(&coarse, &fills, f.top_layers as usize, f.bottom_layers as usize, spacing);
     lap("regions", &mut report);
 
     // Overhangs and supports.
@@ -138,7 +146,7 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
                 z_gap_layers: f.support_z_gap_layers as usize,
                 min_width_mm: f.extrusion_width_mm,
             };
-            let over = supports::overhangs(slices, &heights, &sp);
+            let over = supports::overhangs(&coarse, &heights, &sp);
             let mut first_last = None;
             for (i, o) in over.iter().enumerate() {
                 if o.area_mm2 >= MIN_OVERHANG_MM2 {
@@ -162,7 +170,7 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
                 }
                 SupportPolicy::Auto => {
                     report.supports_built = true;
-                    supports::regions(slices, &over, &sp, res)
+                    supports::regions(&coarse, &over, &sp, res)
                 }
                 _ => vec![Vec::new(); keep],
             }

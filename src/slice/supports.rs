@@ -54,7 +54,7 @@ pub fn regions(slices: &[Shapes], overhangs: &[Overhang], p: &SupportParams, res
         .map(|i| {
             let below = (1..=gap.min(i)).map(|k| &slices[i - k]);
             let part = poly::union_all(std::iter::once(&slices[i]).chain(below));
-            poly::offset_round(&part, p.xy_gap_mm)
+            poly::offset(&part, p.xy_gap_mm)
         })
         .collect();
     let mut out: Vec<Shapes> = vec![Vec::new(); n];
