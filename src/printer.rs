@@ -360,7 +360,10 @@ impl Fdm {
         };
         positive("fdm.support_spacing_mm", self.support_spacing_mm)?;
         positive("fdm.acceleration_mm_s2", self.acceleration_mm_s2)?;
-        positive("fdm.travel_acceleration_mm_s2", self.travel_acceleration_mm_s2)?;
+        positive(
+            "fdm.travel_acceleration_mm_s2",
+            self.travel_acceleration_mm_s2,
+        )?;
         positive("fdm.junction_deviation_mm", self.junction_deviation_mm)?;
         positive("fdm.filament_density_g_cm3", self.filament_density_g_cm3)?;
         positive("fdm.gcode_resolution_mm", self.gcode_resolution_mm)?;
@@ -369,7 +372,10 @@ impl Fdm {
             ("fdm.support_xy_gap_mm", self.support_xy_gap_mm),
             ("fdm.skirt_distance_mm", self.skirt_distance_mm),
             ("fdm.brim_width_mm", self.brim_width_mm),
-            ("fdm.retract_before_travel_mm", self.retract_before_travel_mm),
+            (
+                "fdm.retract_before_travel_mm",
+                self.retract_before_travel_mm,
+            ),
             ("fdm.z_hop_mm", self.z_hop_mm),
             ("fdm.retract_length_mm", self.retract_length_mm),
         ] {

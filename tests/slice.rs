@@ -23,7 +23,14 @@ fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
             if i & 4 == 0 { lo.z } else { hi.z },
         )
     };
-    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
     let mut t = Vec::new();
     for q in quads {
         t.push([q[0], q[1], q[2]]);
@@ -35,7 +42,8 @@ fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
 fn merge(mut a: Mesh, b: &Mesh) -> Mesh {
     let off = a.positions.len() as u32;
     a.positions.extend(&b.positions);
-    a.triangles.extend(b.triangles.iter().map(|t| t.map(|v| v + off)));
+    a.triangles
+        .extend(b.triangles.iter().map(|t| t.map(|v| v + off)));
     a
 }
 
@@ -113,7 +121,6 @@ fn a_tessellated_spherical_shell_slices_to_exact_annuli() {
         let phi = PI / 2.0 - PI * j as f64 / m as f64;
         profile.push((ri * phi.cos().max(0.0), ri * phi.sin()));
     }
-    // Drop the repeated poles' zero radius so no triangle degenerates twice.
     let mesh = revolve(&profile, n);
     let zs: Vec<f64> = (0..29).map(|i| -14.0 + i as f64).collect();
     let (layers, _) = slice_mesh(&mesh, &zs).unwrap();
@@ -122,10 +129,19 @@ fn a_tessellated_spherical_shell_slices_to_exact_annuli() {
         let exact = disc(ro) - disc(ri);
         let a = area_mm2(&union_contours(loops));
         assert!((a / exact - 1.0).abs() < 1e-3, "z {z}: area {a} vs {exact}");
-        for p in loops.iter().flatten() {
+        // The axis between the poles is a degenerate (zero-radius) strip of
+        // the revolved profile: its cut is a zero-area loop at the origin.
+        for p in loops
+            .iter()
+            .filter(|l| poly::contour_area_mm2(l).abs() > 1e-9)
+            .flatten()
+        {
             let [x, y] = poly::xy_mm(*p);
             let rho = (x * x + y * y + z * z).sqrt();
-            assert!((rho - ro).abs().min((rho - ri).abs()) < 2e-3, "z {z}: |p| = {rho}");
+            assert!(
+                (rho - ro).abs().min((rho - ri).abs()) < 2e-3,
+                "z {z}: |p| = {rho}"
+            );
         }
     }
 }
@@ -198,15 +214,31 @@ fn a_solid_cube_fills_its_volume_centred_on_the_bed_and_the_lint_takes_it_unchan
     write_stl(&cuboid(DVec3::ZERO, DVec3::new(20.0, 20.0, 10.0)), &stl);
     let out = dir.path().join("cube.gcode");
     let (code, text) = shellprint(
-        &["slice", stl.to_str().unwrap(), "--profile", "fdm-pla-0.4", "--infill", "1", "-o", out.to_str().unwrap()],
+        &[
+            "slice",
+            stl.to_str().unwrap(),
+            "--profile",
+            "fdm-pla-0.4",
+            "--infill",
+            "1",
+            "-o",
+            out.to_str().unwrap(),
+        ],
         120,
     );
     assert_eq!(code, 0, "{text}");
     let g = std::fs::read_to_string(&out).unwrap();
     // The lint of the sender takes it as it is: no problem, nothing rewritten.
-    let limits = shellprint::printer::load("fdm-pla-0.4").unwrap().machine.unwrap();
+    let limits = shellprint::printer::load("fdm-pla-0.4")
+        .unwrap()
+        .machine
+        .unwrap();
     let r = lint(&g, &limits);
-    assert!(r.problems.is_empty(), "{:?}", &r.problems[..r.problems.len().min(5)]);
+    assert!(
+        r.problems.is_empty(),
+        "{:?}",
+        &r.problems[..r.problems.len().min(5)]
+    );
     assert!(r.fixes.is_empty(), "{:?}", r.fixes);
     // 10 mm at 0.2 mm: 50 layers.
     assert_eq!(g.lines().filter(|l| l.starts_with(";LAYER:")).count(), 50);
@@ -214,9 +246,15 @@ fn a_solid_cube_fills_its_volume_centred_on_the_bed_and_the_lint_takes_it_unchan
     // A solid cube: beads of cross-section h·s at spacing s fill it; the
     // extruded volume is the cube's 4000 mm³ (infill overlap adds ~2%).
     let by = filament_by_type(&g);
-    let part: f64 = ["WALL-OUTER", "WALL-INNER", "SKIN", "FILL"].iter().filter_map(|k| by.get(*k)).sum();
+    let part: f64 = ["WALL-OUTER", "WALL-INNER", "SKIN", "FILL"]
+        .iter()
+        .filter_map(|k| by.get(*k))
+        .sum();
     let v = part * FIL_AREA_MM2;
-    assert!((v / 4000.0 - 1.0).abs() < 0.04, "extruded {v} mm³ for a 4000 mm³ cube");
+    assert!(
+        (v / 4000.0 - 1.0).abs() < 0.04,
+        "extruded {v} mm³ for a 4000 mm³ cube"
+    );
     // Centred on the 250 × 210 bed: the outer walls span 115..135 × 95..115.
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
     let mut kind = "";
@@ -225,15 +263,31 @@ fn a_solid_cube_fills_its_volume_centred_on_the_bed_and_the_lint_takes_it_unchan
             kind = t;
         }
         if kind == "WALL-OUTER" && l.starts_with("G1 X") {
-            let x: f64 = l.split(' ').find_map(|w| w.strip_prefix('X')).unwrap().parse().unwrap();
-            let y: f64 = l.split(' ').find_map(|w| w.strip_prefix('Y')).unwrap().parse().unwrap();
+            let x: f64 = l
+                .split(' ')
+                .find_map(|w| w.strip_prefix('X'))
+                .unwrap()
+                .parse()
+                .unwrap();
+            let y: f64 = l
+                .split(' ')
+                .find_map(|w| w.strip_prefix('Y'))
+                .unwrap()
+                .parse()
+                .unwrap();
             lo = [lo[0].min(x), lo[1].min(y)];
             hi = [hi[0].max(x), hi[1].max(y)];
         }
     }
     let w = 0.25; // half the first layer's 0.5 mm line, the widest
-    assert!((lo[0] - 115.0).abs() <= w && (hi[0] - 135.0).abs() <= w, "{lo:?} {hi:?}");
-    assert!((lo[1] - 95.0).abs() <= w && (hi[1] - 115.0).abs() <= w, "{lo:?} {hi:?}");
+    assert!(
+        (lo[0] - 115.0).abs() <= w && (hi[0] - 135.0).abs() <= w,
+        "{lo:?} {hi:?}"
+    );
+    assert!(
+        (lo[1] - 95.0).abs() <= w && (hi[1] - 115.0).abs() <= w,
+        "{lo:?} {hi:?}"
+    );
     // The header states what the lines extrude.
     let total: f64 = by.values().sum();
     let head: f64 = g
@@ -242,7 +296,10 @@ fn a_solid_cube_fills_its_volume_centred_on_the_bed_and_the_lint_takes_it_unchan
         .unwrap()
         .parse()
         .unwrap();
-    assert!(head <= total + 1.0 && head > 0.95 * total, "{head} vs {total}");
+    assert!(
+        head <= total + 1.0 && head > 0.95 * total,
+        "{head} vs {total}"
+    );
 }
 
 #[test]
@@ -254,13 +311,24 @@ fn overlapping_solids_fuse_into_one_wall_per_layer() {
     write_stl(&merge(a, &b), &stl);
     let out = dir.path().join("two.gcode");
     let (code, text) = shellprint(
-        &["slice", stl.to_str().unwrap(), "--force", "-o", out.to_str().unwrap()],
+        &[
+            "slice",
+            stl.to_str().unwrap(),
+            "--force",
+            "-o",
+            out.to_str().unwrap(),
+        ],
         120,
     );
     assert_eq!(code, 0, "{text}");
     let g = std::fs::read_to_string(&out).unwrap();
     for layer in g.split(";LAYER:").skip(1) {
-        assert_eq!(layer.matches(";TYPE:WALL-OUTER").count(), 1, "{}", &layer[..20]);
+        assert_eq!(
+            layer.matches(";TYPE:WALL-OUTER").count(),
+            1,
+            "{}",
+            &layer[..20]
+        );
     }
 }
 
@@ -278,12 +346,29 @@ fn an_overhang_gets_supports_clear_of_the_part_or_the_slice_is_refused() {
     write_stl(&tee(), &stl);
     let out = dir.path().join("tee.gcode");
     let out_s = out.to_str().unwrap();
-    let (code, text) = shellprint(&["slice", stl.to_str().unwrap(), "--force", "--supports", "refuse", "-o", out_s], 120);
+    let (code, text) = shellprint(
+        &[
+            "slice",
+            stl.to_str().unwrap(),
+            "--force",
+            "--supports",
+            "refuse",
+            "-o",
+            out_s,
+        ],
+        120,
+    );
     assert_eq!(code, 1, "{text}");
-    assert!(text.contains("overhang") && text.contains("refuse"), "{text}");
+    assert!(
+        text.contains("overhang") && text.contains("refuse"),
+        "{text}"
+    );
     assert!(!out.exists());
 
-    let (code, text) = shellprint(&["slice", stl.to_str().unwrap(), "--force", "-o", out_s], 120);
+    let (code, text) = shellprint(
+        &["slice", stl.to_str().unwrap(), "--force", "-o", out_s],
+        120,
+    );
     assert_eq!(code, 0, "{text}");
     let g = std::fs::read_to_string(&out).unwrap();
     // Placed centred: the slab spans x 110..140, the post 120..130, y 100..110.
@@ -298,10 +383,18 @@ fn an_overhang_gets_supports_clear_of_the_part_or_the_slice_is_refused() {
             layer = n.parse().unwrap();
         }
         if kind == "SUPPORT" && l.starts_with("G1 X") {
-            let x: f64 = l.split(' ').find_map(|w| w.strip_prefix('X')).unwrap().parse().unwrap();
+            let x: f64 = l
+                .split(' ')
+                .find_map(|w| w.strip_prefix('X'))
+                .unwrap()
+                .parse()
+                .unwrap();
             // Under the slab's wings, 0.6 mm clear of the post (less half a line).
             assert!((110.0..=140.0).contains(&x), "support at x {x}");
-            assert!(!(119.6..=130.4).contains(&x), "support at x {x} touches the post");
+            assert!(
+                !(119.6..=130.4).contains(&x),
+                "support at x {x} touches the post"
+            );
             support_layers.insert(layer);
         }
     }
@@ -327,23 +420,65 @@ fn bad_input_exits_2_naming_it_and_writes_nothing() {
     let cut = text.find("[fdm]").unwrap();
     std::fs::write(&no_fdm, &text[..cut]).unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["slice", stl_s, "--profile", "granite", "-o", out_s], "granite"),
-        (vec!["slice", stl_s, "--profile", "sandstone-cjp", "-o", out_s], "[fdm]"),
-        (vec!["slice", stl_s, "--profile", no_fdm.to_str().unwrap(), "-o", out_s], "[fdm]"),
-        (vec!["slice", stl_s, "--layer-height-mm", "0.5", "-o", out_s], "--layer-height-mm"),
-        (vec!["slice", empty.to_str().unwrap(), "-o", out_s], "empty.stl"),
-        (vec!["slice", stl_s, "--infill-pattern", "stars", "-o", out_s], "--infill-pattern"),
-        (vec!["print", stl_s, "--profile", "sandstone-cjp", "--port", "mock"], "[fdm]"),
+        (
+            vec!["slice", stl_s, "--profile", "granite", "-o", out_s],
+            "granite",
+        ),
+        (
+            vec!["slice", stl_s, "--profile", "sandstone-cjp", "-o", out_s],
+            "[fdm]",
+        ),
+        (
+            vec![
+                "slice",
+                stl_s,
+                "--profile",
+                no_fdm.to_str().unwrap(),
+                "-o",
+                out_s,
+            ],
+            "[fdm]",
+        ),
+        (
+            vec!["slice", stl_s, "--layer-height-mm", "0.5", "-o", out_s],
+            "--layer-height-mm",
+        ),
+        (
+            vec!["slice", empty.to_str().unwrap(), "-o", out_s],
+            "empty.stl",
+        ),
+        (
+            vec!["slice", stl_s, "--infill-pattern", "stars", "-o", out_s],
+            "--infill-pattern",
+        ),
+        (
+            vec![
+                "print",
+                stl_s,
+                "--profile",
+                "sandstone-cjp",
+                "--port",
+                "mock",
+            ],
+            "[fdm]",
+        ),
     ];
     for (args, needle) in cases {
         let (code, text) = shellprint(&args, 60);
         assert_eq!(code, 2, "{args:?}: {text}");
         assert!(text.contains(needle), "{args:?}: {text}");
-        assert_eq!(text.lines().filter(|l| l.starts_with("error:")).count(), 1, "{text}");
+        assert_eq!(
+            text.lines().filter(|l| l.starts_with("error:")).count(),
+            1,
+            "{text}"
+        );
         assert!(!out.exists(), "{args:?} wrote a file");
     }
     // The message for a layer height says why.
-    let (_, text) = shellprint(&["slice", stl_s, "--layer-height-mm", "0.5", "-o", out_s], 60);
+    let (_, text) = shellprint(
+        &["slice", stl_s, "--layer-height-mm", "0.5", "-o", out_s],
+        60,
+    );
     assert!(text.contains("nozzle"), "{text}");
 }
 
@@ -354,9 +489,21 @@ fn print_raup_on_the_mock_completes_with_every_line_acknowledged_once() {
     // The mock runs 5000× faster than real time, and so does the watchdog.
     let (code, text) = shellprint(
         &[
-            "print", "--preset", "raup", "--profile", "fdm-pla-0.4", "--port", "mock", "--force",
-            "--mock-time-scale", "5000", "--timeout-scale", "5000", "--plain",
-            "--gcode", gcode.to_str().unwrap(),
+            "print",
+            "--preset",
+            "raup",
+            "--profile",
+            "fdm-pla-0.4",
+            "--port",
+            "mock",
+            "--force",
+            "--mock-time-scale",
+            "5000",
+            "--timeout-scale",
+            "5000",
+            "--plain",
+            "--gcode",
+            gcode.to_str().unwrap(),
         ],
         900,
     );
@@ -364,7 +511,10 @@ fn print_raup_on_the_mock_completes_with_every_line_acknowledged_once() {
     assert!(text.contains("sent completely"), "{text}");
     assert!(!text.contains("lint: fixed"), "{text}");
     let g = std::fs::read_to_string(&gcode).unwrap();
-    let commands = g.lines().filter(|l| !l.is_empty() && !l.starts_with(';')).count();
+    let commands = g
+        .lines()
+        .filter(|l| !l.is_empty() && !l.starts_with(';'))
+        .count();
     // Every job line went once: no resends; the handshake adds M110, M115, M155.
     let sent: usize = text
         .lines()
@@ -374,5 +524,8 @@ fn print_raup_on_the_mock_completes_with_every_line_acknowledged_once() {
         .parse()
         .unwrap();
     assert!(text.contains("resent 0 "), "{text}");
-    assert!((commands..=commands + 5).contains(&sent), "sent {sent}, file has {commands}");
+    assert!(
+        (commands..=commands + 5).contains(&sent),
+        "sent {sent}, file has {commands}"
+    );
 }

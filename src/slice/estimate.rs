@@ -119,7 +119,10 @@ mod tests {
         let x = [1.0, 0.0, 0.0];
         let straight = total_time_s(&[block(50.0, x, 50.0), block(50.0, x, 50.0)], 0.013);
         assert!((straight - (2.0 + 0.05)).abs() < 1e-9, "{straight}");
-        let back = total_time_s(&[block(50.0, x, 50.0), block(50.0, [-1.0, 0.0, 0.0], 50.0)], 0.013);
+        let back = total_time_s(
+            &[block(50.0, x, 50.0), block(50.0, [-1.0, 0.0, 0.0], 50.0)],
+            0.013,
+        );
         assert!((back - 2.0 * (1.0 + 0.05)).abs() < 1e-9, "{back}");
         // A right angle: between the two, and never below length/speed.
         let y = [0.0, 1.0, 0.0];

@@ -92,9 +92,7 @@ pub fn gyroid(region: &Shapes, period_mm: f64, z_mm: f64) -> Vec<Path> {
             grid[j * nx + i] = if v == 0.0 { 1e-12 } else { v };
         }
     }
-    let curves = march(&grid, nx, ny, |i, j| {
-        [x0 + i * step, y0 + j * step]
-    }, &f);
+    let curves = march(&grid, nx, ny, |i, j| [x0 + i * step, y0 + j * step], &f);
     poly::clip_paths(region, &curves)
 }
 
@@ -124,14 +122,15 @@ fn march(
             (g(i, j), g(i, j + 1), 0.0, 1.0)
         };
         let mut t = a / (a - b);
-        let (p0, p1) = (
-            at(i as f64, j as f64),
-            at(i as f64 + di, j as f64 + dj),
-        );
+        let (p0, p1) = (at(i as f64, j as f64), at(i as f64 + di, j as f64 + dj));
         let eval = |t: f64| f(p0[0] + (p1[0] - p0[0]) * t, p0[1] + (p1[1] - p0[1]) * t);
         // One secant step between the interpolated point and the nearer end.
         let ft = eval(t);
-        let (t2, f2) = if (ft < 0.0) == (a < 0.0) { (1.0, b) } else { (0.0, a) };
+        let (t2, f2) = if (ft < 0.0) == (a < 0.0) {
+            (1.0, b)
+        } else {
+            (0.0, a)
+        };
         if (f2 - ft).abs() > 1e-15 {
             t = (t - ft * (t2 - t) / (f2 - ft)).clamp(0.0, 1.0);
         }
@@ -143,7 +142,12 @@ fn march(
             let c = [g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)];
             let s = c.map(|v| v > 0.0);
             // Cell edges in order: bottom, right, top, left.
-            let edges = [h_edge(i, j), v_edge(i + 1, j), h_edge(i, j + 1), v_edge(i, j)];
+            let edges = [
+                h_edge(i, j),
+                v_edge(i + 1, j),
+                h_edge(i, j + 1),
+                v_edge(i, j),
+            ];
             let crossing: Vec<usize> = (0..4).filter(|&k| s[k] != s[(k + 1) % 4]).collect();
             let pairs: Vec<(usize, usize)> = match crossing.len() {
                 2 => vec![(crossing[0], crossing[1])],
@@ -208,7 +212,11 @@ fn march(
 
 /// Angle of sparse rectilinear lines on layer `index`: 45° and 135°, alternating.
 pub fn sparse_angle(index: usize) -> f64 {
-    if index % 2 == 0 { PI / 4.0 } else { 3.0 * PI / 4.0 }
+    if index % 2 == 0 {
+        PI / 4.0
+    } else {
+        3.0 * PI / 4.0
+    }
 }
 
 /// Angle of solid lines on layer `index`: ±45°, alternating.
@@ -250,7 +258,9 @@ mod tests {
         let curves = gyroid(&r, p, z);
         let k = TAU / p;
         let f = |x: f64, y: f64| {
-            (k * x).sin() * (k * y).cos() + (k * y).sin() * (k * z).cos() + (k * z).sin() * (k * x).cos()
+            (k * x).sin() * (k * y).cos()
+                + (k * y).sin() * (k * z).cos()
+                + (k * z).sin() * (k * x).cos()
         };
         let mut worst = 0.0f64;
         for c in &curves {

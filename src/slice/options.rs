@@ -34,7 +34,11 @@ pub struct SliceOptions {
 
 impl SliceOptions {
     /// Options from a profile; refuses profiles that cannot slice.
-    pub fn new(profile: &Profile, overrides: &Overrides, label: impl Into<String>) -> Result<SliceOptions> {
+    pub fn new(
+        profile: &Profile,
+        overrides: &Overrides,
+        label: impl Into<String>,
+    ) -> Result<SliceOptions> {
         if profile.process != Process::Fdm {
             return Err(Error::spec(
                 "profile",
@@ -54,7 +58,10 @@ impl SliceOptions {
         let mut fdm = fdm.clone();
         if let Some(h) = overrides.layer_height_mm {
             if !(h.is_finite() && h > 0.0) {
-                return Err(Error::spec("--layer-height-mm", format!("must be a positive number, got {h}")));
+                return Err(Error::spec(
+                    "--layer-height-mm",
+                    format!("must be a positive number, got {h}"),
+                ));
             }
             if h > fdm.nozzle_diameter_mm {
                 return Err(Error::spec(
@@ -66,14 +73,18 @@ impl SliceOptions {
                 ));
             }
             fdm.layer_height_mm = h;
-            fdm.first_layer_height_mm = fdm.first_layer_height_mm.max(h.min(fdm.nozzle_diameter_mm));
+            fdm.first_layer_height_mm =
+                fdm.first_layer_height_mm.max(h.min(fdm.nozzle_diameter_mm));
         }
         if let Some(p) = overrides.perimeters {
             fdm.perimeters = p;
         }
         if let Some(f) = overrides.infill_fraction {
             if !(0.0..=1.0).contains(&f) {
-                return Err(Error::spec("--infill", format!("must lie in 0..=1, got {f}")));
+                return Err(Error::spec(
+                    "--infill",
+                    format!("must lie in 0..=1, got {f}"),
+                ));
             }
             fdm.infill_fraction = f;
         }
@@ -83,7 +94,8 @@ impl SliceOptions {
         if let Some(s) = overrides.supports {
             fdm.supports = s;
         }
-        fdm.validate_slicing().map_err(|(field, m)| Error::spec(field, m))?;
+        fdm.validate_slicing()
+            .map_err(|(field, m)| Error::spec(field, m))?;
         let bv = &profile.build_volume;
         Ok(SliceOptions {
             profile_name: profile.name.clone(),

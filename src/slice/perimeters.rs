@@ -69,7 +69,7 @@ fn centre_mm(s: &Shape) -> [f64; 2] {
 /// `resolution_mm`.
 pub fn generate(slices: &Shapes, p: &PerimeterParams, resolution_mm: f64) -> LayerPerimeters {
     let mut out = LayerPerimeters::default();
-    let mut covered: Shapes = Vec::new();
+    let mut covered_mm2 = 0.0;
     for island in slices {
         let island = vec![island.clone()];
         let mut ip = IslandPerimeters::default();
@@ -92,7 +92,15 @@ pub fn generate(slices: &Shapes, p: &PerimeterParams, resolution_mm: f64) -> Lay
                 }
             }
             if k == 0 {
-                covered.extend(poly::offset(&region, 0.5 * p.width_mm));
+                // What the outer loop's bead covers: its centre line's
+                // region grown back by half a line (Steiner's formula:
+                // area + length·d, exact for convex loops, close otherwise).
+                let length: f64 = region
+                    .iter()
+                    .flatten()
+                    .map(|c| poly::contour_length_mm(c))
+                    .sum();
+                covered_mm2 += poly::area_mm2(&region) + 0.5 * p.width_mm * length;
             }
             got = k + 1;
             last = region;
@@ -108,8 +116,7 @@ pub fn generate(slices: &Shapes, p: &PerimeterParams, resolution_mm: f64) -> Lay
         }
         out.islands.push(ip);
     }
-    let uncovered = poly::difference(slices, &covered);
-    out.uncovered_mm2 = poly::area_mm2(&uncovered).max(0.0);
+    out.uncovered_mm2 = (poly::area_mm2(slices) - covered_mm2).max(0.0);
     out
 }
 
@@ -154,7 +161,9 @@ mod tests {
         let inset = 0.225 + 2.0 * p.spacing_mm + 0.75 * p.spacing_mm;
         let side = 20.0 - 2.0 * inset;
         assert!((poly::area_mm2(&isl.fill) - side * side).abs() < 1e-2);
-        assert!(r.uncovered_mm2 < 1e-6);
+        // The estimate of what the outer bead covers leaves out the four
+        // d × d corner squares of a mitred square: 4 · 0.225² ≈ 0.2 mm².
+        assert!(r.uncovered_mm2 < 0.25, "{}", r.uncovered_mm2);
     }
 
     #[test]

@@ -64,7 +64,11 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
     };
 
     let (placed, placement) = place::place(mesh, opts.up, opts.bed_mm, opts.build_volume_mm)?;
-    let plan = layers::plan(placement.size_mm.z, f.first_layer_height_mm, f.layer_height_mm)?;
+    let plan = layers::plan(
+        placement.size_mm.z,
+        f.first_layer_height_mm,
+        f.layer_height_mm,
+    )?;
     let zs: Vec<f64> = plan.iter().map(|l| l.slice_z_mm).collect();
     let (raw, mesh_stats) = contours::slice_mesh(&placed, &zs)?;
     drop(placed);
@@ -83,7 +87,10 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
     drop(raw);
     lap("contours", &mut report);
     // Trailing empty layers (a part whose top is a point) are not printed.
-    let keep = slices.iter().rposition(|s| !s.is_empty()).map_or(0, |i| i + 1);
+    let keep = slices
+        .iter()
+        .rposition(|s| !s.is_empty())
+        .map_or(0, |i| i + 1);
     if keep == 0 {
         return Err(Error::Geometry(format!(
             "{}: no layer has any material to print (a flat or open mesh?)",
@@ -116,7 +123,11 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
         report.shortfall_count += p.shortfalls.len();
         for s in &p.shortfalls {
             if report.shortfalls.len() < MAX_LISTED_SHORTFALLS {
-                report.shortfalls.push(LayerShortfall { layer: l.index, z_mm: l.print_z_mm, shortfall: *s });
+                report.shortfalls.push(LayerShortfall {
+                    layer: l.index,
+                    z_mm: l.print_z_mm,
+                    shortfall: *s,
+                });
             }
         }
     }
@@ -133,7 +144,13 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
         .par_iter()
         .map(|s| poly::simplify_shapes(s, COARSE_FRACTION * f.extrusion_width_mm))
         .collect();
-    let split = regions::classify(&coarse, &fills, f.top_layers as usize, f.bottom_layers as usize, spacing);
+    let split = regions::classify(
+        &coarse,
+        &fills,
+        f.top_layers as usize,
+        f.bottom_layers as usize,
+        spacing,
+    );
     lap("regions", &mut report);
 
     // Overhangs and supports.
@@ -170,7 +187,7 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
                 }
                 SupportPolicy::Auto => {
                     report.supports_built = true;
-                    supports::regions(&coarse, &over, &sp, res)
+                    supports::regions(&coarse, &over, &sp, COARSE_FRACTION * f.extrusion_width_mm)
                 }
                 _ => vec![Vec::new(); keep],
             }
@@ -198,12 +215,15 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
                     let sparse = poly::intersection(&ip.fill, &split[i].sparse);
                     paths.skin = infill::rectilinear(&solid, g.spacing_mm, infill::solid_angle(i));
                     if density >= 0.999 {
-                        paths.infill = infill::rectilinear(&sparse, g.spacing_mm, infill::solid_angle(i));
+                        paths.infill =
+                            infill::rectilinear(&sparse, g.spacing_mm, infill::solid_angle(i));
                     } else if density > 0.0 {
                         paths.infill = match f.infill_pattern {
-                            InfillPattern::Rectilinear => {
-                                infill::rectilinear(&sparse, g.spacing_mm / density, infill::sparse_angle(i))
-                            }
+                            InfillPattern::Rectilinear => infill::rectilinear(
+                                &sparse,
+                                g.spacing_mm / density,
+                                infill::sparse_angle(i),
+                            ),
                             InfillPattern::Gyroid => {
                                 let p = infill::gyroid_period_mm(g.spacing_mm, density);
                                 infill::gyroid(&sparse, p, l.print_z_mm)
@@ -219,7 +239,11 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
             let mut support: Vec<Path> = Vec::new();
             if !support_regions[i].is_empty() {
                 for angle in [0.0, std::f64::consts::FRAC_PI_2] {
-                    support.extend(infill::rectilinear(&support_regions[i], f.support_spacing_mm, angle));
+                    support.extend(infill::rectilinear(
+                        &support_regions[i],
+                        f.support_spacing_mm,
+                        angle,
+                    ));
                 }
             }
             LayerItems {
@@ -230,7 +254,8 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
         })
         .collect();
     let mut items = items;
-    let (skirt, dropped) = skirt_and_brim(opts, &slices[0], &support_regions[0], geom(opts, &plan[0]));
+    let (skirt, dropped) =
+        skirt_and_brim(opts, &slices[0], &support_regions[0], geom(opts, &plan[0]));
     report.skirt_loops_dropped = dropped;
     items[0].skirt = skirt;
     lap("infill", &mut report);
@@ -328,13 +353,19 @@ fn writer_settings(opts: &SliceOptions) -> WriterSettings {
 
 /// Skirt loops around the first layer (and its supports) and brim loops
 /// against it, outermost first; loops that would leave the bed are dropped.
-fn skirt_and_brim(opts: &SliceOptions, first: &Shapes, support: &Shapes, g: LineGeom) -> (Vec<Path>, usize) {
+fn skirt_and_brim(
+    opts: &SliceOptions,
+    first: &Shapes,
+    support: &Shapes,
+    g: LineGeom,
+) -> (Vec<Path>, usize) {
     let f = &opts.fdm;
     let footprint = poly::union(first, support);
     let mut loops: Vec<Path> = Vec::new();
     let brim_loops = (f.brim_width_mm / g.spacing_mm).floor() as u32;
     for k in (0..f.skirt_loops).rev() {
-        let d = f.brim_width_mm + f.skirt_distance_mm + 0.5 * g.width_mm + f64::from(k) * g.spacing_mm;
+        let d =
+            f.brim_width_mm + f.skirt_distance_mm + 0.5 * g.width_mm + f64::from(k) * g.spacing_mm;
         for s in poly::offset_round(&footprint, d) {
             loops.push(s[0].clone());
         }

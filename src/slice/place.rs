@@ -23,7 +23,12 @@ impl Placement {
 
 /// Places `mesh` (model coordinates) with `up` pointing to +Z, centred on a
 /// `bed_mm` bed; the result must fit `build_mm`.
-pub fn place(mesh: &Mesh, up: DVec3, bed_mm: [f64; 3], build_mm: [f64; 3]) -> Result<(Mesh, Placement)> {
+pub fn place(
+    mesh: &Mesh,
+    up: DVec3,
+    bed_mm: [f64; 3],
+    build_mm: [f64; 3],
+) -> Result<(Mesh, Placement)> {
     if mesh.triangles.is_empty() || mesh.positions.is_empty() {
         return Err(Error::spec("mesh", "the mesh is empty (no triangles)"));
     }
@@ -33,7 +38,10 @@ pub fn place(mesh: &Mesh, up: DVec3, bed_mm: [f64; 3], build_mm: [f64; 3]) -> Re
     for t in &mesh.triangles {
         for &v in t {
             let p = turned.get(v as usize).ok_or_else(|| {
-                Error::spec("mesh", format!("a triangle refers to vertex {v}, which does not exist"))
+                Error::spec(
+                    "mesh",
+                    format!("a triangle refers to vertex {v}, which does not exist"),
+                )
             })?;
             lo = lo.min(*p);
             hi = hi.max(*p);

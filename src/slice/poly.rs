@@ -112,6 +112,27 @@ pub fn bounds(shapes: &[Shape]) -> Option<(Point, Point)> {
     Some((lo, hi))
 }
 
+/// The shapes of `shapes` whose bounding box meets the box `(lo, hi)`: a
+/// cheap cut before an intersection with a small region.
+pub fn near(shapes: &[Shape], lo: Point, hi: Point) -> Shapes {
+    shapes
+        .iter()
+        .filter(|s| {
+            bounds(std::slice::from_ref(*s))
+                .is_some_and(|(a, b)| a.x <= hi.x && b.x >= lo.x && a.y <= hi.y && b.y >= lo.y)
+        })
+        .cloned()
+        .collect()
+}
+
+/// Intersection that first drops the shapes of `b` far from `a`.
+pub fn intersection_near(a: &[Shape], b: &[Shape]) -> Shapes {
+    match bounds(a) {
+        Some((lo, hi)) => intersection(a, &near(b, lo, hi)),
+        None => Vec::new(),
+    }
+}
+
 /// Union of closed contours of any orientation and overlap under the
 /// positive fill rule: a point is material where the contours wind around it
 /// counter-clockwise at least once (overlapping whorls fuse; a clockwise
@@ -175,7 +196,8 @@ pub fn intersection(a: &[Shape], b: &[Shape]) -> Shapes {
 
 /// Grows (`delta_mm` > 0) or shrinks (< 0) shapes, with clipped miter joins.
 pub fn offset(shapes: &[Shape], delta_mm: f64) -> Shapes {
-    let join = Angle::from_radians(MITER_MIN_ANGLE_RAD).map_or(IntLineJoin::Bevel, IntLineJoin::Miter);
+    let join =
+        Angle::from_radians(MITER_MIN_ANGLE_RAD).map_or(IntLineJoin::Bevel, IntLineJoin::Miter);
     outline(shapes, delta_mm, join)
 }
 

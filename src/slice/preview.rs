@@ -34,13 +34,23 @@ pub fn chosen_layers(count: usize) -> Vec<usize> {
     if count == 0 {
         return Vec::new();
     }
-    let mut v: Vec<usize> = (0..PANELS).map(|k| k * (count - 1) / (PANELS - 1)).collect();
+    let mut v: Vec<usize> = (0..PANELS)
+        .map(|k| k * (count - 1) / (PANELS - 1))
+        .collect();
     v.dedup();
     v
 }
 
 /// Quads for a polyline of width `w` at height `z` (drawing order).
-fn quads(pts: &[[f64; 2]], w: f64, z: f64, colour: [u8; 3], pos: &mut Vec<DVec3>, tri: &mut Vec<[u32; 3]>, col: &mut Vec<[u8; 3]>) {
+fn quads(
+    pts: &[[f64; 2]],
+    w: f64,
+    z: f64,
+    colour: [u8; 3],
+    pos: &mut Vec<DVec3>,
+    tri: &mut Vec<[u32; 3]>,
+    col: &mut Vec<[u8; 3]>,
+) {
     for s in pts.windows(2) {
         let (a, b) = (s[0], s[1]);
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
@@ -66,7 +76,9 @@ fn quads(pts: &[[f64; 2]], w: f64, z: f64, colour: [u8; 3], pos: &mut Vec<DVec3>
 pub fn draw(layers: &[LayerPaths], chosen: &[usize], frame: ([f64; 2], [f64; 2])) -> Image {
     let mut img = Image::new(PANEL_PX * chosen.len().max(1), PANEL_PX, BACKGROUND);
     for (k, &li) in chosen.iter().enumerate() {
-        let Some(layer) = layers.get(li) else { continue };
+        let Some(layer) = layers.get(li) else {
+            continue;
+        };
         let (mut pos, mut tri, mut col) = (Vec::new(), Vec::new(), Vec::new());
         // The frame's corners, unreferenced: same scale in every panel.
         pos.push(DVec3::new(frame.0[0], frame.0[1], 0.0));
@@ -78,7 +90,15 @@ pub fn draw(layers: &[LayerPaths], chosen: &[usize], frame: ([f64; 2], [f64; 2])
                 pts.push(pts[0]);
             }
             if let Some(l) = last {
-                quads(&[l, pts[0]], TRAVEL_DRAW_MM, 0.0, colour(None), &mut pos, &mut tri, &mut col);
+                quads(
+                    &[l, pts[0]],
+                    TRAVEL_DRAW_MM,
+                    0.0,
+                    colour(None),
+                    &mut pos,
+                    &mut tri,
+                    &mut col,
+                );
             }
             // Walls over infill over supports in depth.
             let z = match x.role {
@@ -88,7 +108,15 @@ pub fn draw(layers: &[LayerPaths], chosen: &[usize], frame: ([f64; 2], [f64; 2])
                 Role::Skirt => 2.0,
                 Role::Support => 1.0,
             };
-            quads(&pts, x.width_mm, z, colour(Some(x.role)), &mut pos, &mut tri, &mut col);
+            quads(
+                &pts,
+                x.width_mm,
+                z,
+                colour(Some(x.role)),
+                &mut pos,
+                &mut tri,
+                &mut col,
+            );
             last = pts.last().copied();
         }
         let view = View {
@@ -110,18 +138,29 @@ mod tests {
 
     #[test]
     fn a_wall_is_drawn_in_its_colour_and_the_rest_stays_background() {
-        let sq = vec![poly::pt(0.0, 0.0), poly::pt(10.0, 0.0), poly::pt(10.0, 10.0), poly::pt(0.0, 10.0)];
+        let sq = vec![
+            poly::pt(0.0, 0.0),
+            poly::pt(10.0, 0.0),
+            poly::pt(10.0, 10.0),
+            poly::pt(0.0, 10.0),
+        ];
         let layer = LayerPaths {
             index: 0,
             print_z_mm: 0.2,
             height_mm: 0.2,
-            extrusions: vec![Extrusion { role: Role::OuterWall, points: sq, closed: true, width_mm: 0.45 }],
+            extrusions: vec![Extrusion {
+                role: Role::OuterWall,
+                points: sq,
+                closed: true,
+                width_mm: 0.45,
+            }],
         };
         let img = draw(&[layer], &[0], ([0.0, 0.0], [10.0, 10.0]));
         assert_eq!(img.pixel(PANEL_PX / 2, PANEL_PX / 2), BACKGROUND);
         // The left wall (x = 0) sits at the margin, 5% in from the panel's edge.
         let x = (0.05 * PANEL_PX as f64) as usize;
-        let red = (x.saturating_sub(2)..x + 3).any(|px| img.pixel(px, PANEL_PX / 2) == colour(Some(Role::OuterWall)));
+        let red = (x.saturating_sub(2)..x + 3)
+            .any(|px| img.pixel(px, PANEL_PX / 2) == colour(Some(Role::OuterWall)));
         assert!(red);
         assert_eq!(chosen_layers(100), vec![0, 33, 66, 99]);
         assert_eq!(chosen_layers(2), vec![0, 1]);

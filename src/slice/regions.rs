@@ -36,8 +36,11 @@ pub fn classify(
             let below_ok = i >= bottom_layers;
             let core = if above_ok && below_ok {
                 let mut core = f.clone();
-                for k in (1..=top_layers).map(|k| i + k).chain((1..=bottom_layers).map(|k| i - k)) {
-                    core = poly::intersection(&core, &slices[k]);
+                for k in (1..=top_layers)
+                    .map(|k| i + k)
+                    .chain((1..=bottom_layers).map(|k| i - k))
+                {
+                    core = poly::intersection_near(&core, &slices[k]);
                     if core.is_empty() {
                         break;
                     }
@@ -47,6 +50,12 @@ pub fn classify(
                 Vec::new()
             };
             let solid = poly::difference(f, &core);
+            if solid.is_empty() {
+                return FillRegions {
+                    solid,
+                    sparse: f.clone(),
+                };
+            }
             let solid = poly::opening(&solid, 0.5 * spacing_mm);
             let solid = poly::intersection(&solid, f);
             let sparse = poly::difference(f, &solid);
@@ -77,7 +86,9 @@ mod tests {
         let solid: Vec<bool> = r.iter().map(|x| area_mm2(&x.solid) > 99.0).collect();
         assert_eq!(
             solid,
-            [true, true, false, false, false, false, false, true, true, true]
+            [
+                true, true, false, false, false, false, false, true, true, true
+            ]
         );
         assert!(area_mm2(&r[4].sparse) > 99.0);
     }
@@ -86,7 +97,9 @@ mod tests {
     fn an_overhanging_step_makes_the_layer_under_it_uncovered_part_solid() {
         // Layers 0..5 are 10 mm squares, 5..10 are 20 mm squares: the wider
         // layers' first `bottom` layers are solid outside the 10 mm square.
-        let slices: Vec<Shapes> = (0..10).map(|i| sq(if i < 5 { 10.0 } else { 20.0 })).collect();
+        let slices: Vec<Shapes> = (0..10)
+            .map(|i| sq(if i < 5 { 10.0 } else { 20.0 }))
+            .collect();
         let r = classify(&slices, &slices, 1, 2, 0.4);
         assert!((area_mm2(&r[5].solid) - 300.0).abs() < 1e-3);
         assert!((area_mm2(&r[6].solid) - 300.0).abs() < 1e-3);

@@ -105,7 +105,12 @@ impl SliceReport {
             for f in &self.shortfalls {
                 s.push_str(&format!(
                     "  layer {} (z {:.2} mm): {} loop(s) at x {:.1} y {:.1} mm, {:.2} mm²\n",
-                    f.layer, f.z_mm, f.shortfall.loops, f.shortfall.at_mm[0], f.shortfall.at_mm[1], f.shortfall.area_mm2
+                    f.layer,
+                    f.z_mm,
+                    f.shortfall.loops,
+                    f.shortfall.at_mm[0],
+                    f.shortfall.at_mm[1],
+                    f.shortfall.area_mm2
                 ));
             }
         }
@@ -122,7 +127,10 @@ impl SliceReport {
             ));
         }
         if self.skirt_loops_dropped > 0 {
-            s.push_str(&format!("{} skirt loop(s) left out: they would leave the bed\n", self.skirt_loops_dropped));
+            s.push_str(&format!(
+                "{} skirt loop(s) left out: they would leave the bed\n",
+                self.skirt_loops_dropped
+            ));
         }
         s
     }

@@ -34,7 +34,8 @@ pub fn overhangs(slices: &[Shapes], heights_mm: &[f64], p: &SupportParams) -> Ve
             }
             let reach = heights_mm[i] * p.overhang_max_rad.tan();
             let below = poly::offset(&slices[i - 1], reach);
-            let region = poly::opening(&poly::difference(&slices[i], &below), 0.5 * p.min_width_mm);
+            // Slivers are dropped once, from the support regions.
+            let region = poly::difference(&slices[i], &below);
             let area_mm2 = poly::area_mm2(&region).max(0.0);
             Overhang { region, area_mm2 }
         })
@@ -42,7 +43,12 @@ pub fn overhangs(slices: &[Shapes], heights_mm: &[f64], p: &SupportParams) -> Ve
 }
 
 /// The support region of every layer, top down.
-pub fn regions(slices: &[Shapes], overhangs: &[Overhang], p: &SupportParams, resolution_mm: f64) -> Vec<Shapes> {
+pub fn regions(
+    slices: &[Shapes],
+    overhangs: &[Overhang],
+    p: &SupportParams,
+    resolution_mm: f64,
+) -> Vec<Shapes> {
     use rayon::prelude::*;
     let n = slices.len();
     let gap = p.z_gap_layers;
@@ -69,11 +75,12 @@ pub fn regions(slices: &[Shapes], overhangs: &[Overhang], p: &SupportParams, res
             continue;
         }
         carried = poly::simplify_shapes(&poly::difference(&carried, &keep_out[i]), resolution_mm);
+        // Pieces smaller than a line's square hold no support line.
+        carried
+            .retain(|s| poly::area_mm2(std::slice::from_ref(s)) >= p.min_width_mm * p.min_width_mm);
         out[i] = carried.clone();
     }
-    out.into_par_iter()
-        .map(|s| poly::opening(&s, 0.5 * p.min_width_mm))
-        .collect()
+    out
 }
 
 #[cfg(test)]
@@ -98,7 +105,13 @@ mod tests {
     fn a_ledge_is_supported_down_to_the_bed_with_gaps() {
         // A 10 mm post with a 10 mm ledge from layer 20 on (a T).
         let slices: Vec<Shapes> = (0..30)
-            .map(|i| if i < 20 { rect(0.0, 10.0) } else { rect(0.0, 20.0) })
+            .map(|i| {
+                if i < 20 {
+                    rect(0.0, 10.0)
+                } else {
+                    rect(0.0, 20.0)
+                }
+            })
             .collect();
         let h = vec![0.2; 30];
         let o = overhangs(&slices, &h, &params());

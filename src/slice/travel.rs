@@ -52,7 +52,13 @@ fn d2(a: Point, b: Point) -> i64 {
 
 /// Orders open paths nearest first from `*at`, reversing those that start
 /// closer at their end; moves `*at` to where the last one ends.
-fn order_open(mut paths: Vec<Path>, at: &mut Point, role: Role, width_mm: f64, out: &mut Vec<Extrusion>) {
+fn order_open(
+    mut paths: Vec<Path>,
+    at: &mut Point,
+    role: Role,
+    width_mm: f64,
+    out: &mut Vec<Extrusion>,
+) {
     paths.retain(|p| p.len() >= 2);
     if paths.len() > MAX_GREEDY_PATHS {
         for (k, mut p) in paths.into_iter().enumerate() {
@@ -60,7 +66,12 @@ fn order_open(mut paths: Vec<Path>, at: &mut Point, role: Role, width_mm: f64, o
                 p.reverse();
             }
             *at = p[p.len() - 1];
-            out.push(Extrusion { role, points: p, closed: false, width_mm });
+            out.push(Extrusion {
+                role,
+                points: p,
+                closed: false,
+                width_mm,
+            });
         }
         return;
     }
@@ -77,12 +88,19 @@ fn order_open(mut paths: Vec<Path>, at: &mut Point, role: Role, width_mm: f64, o
                 best = (e, i, true);
             }
         }
-        let Some(mut p) = left[best.1].take() else { break };
+        let Some(mut p) = left[best.1].take() else {
+            break;
+        };
         if best.2 {
             p.reverse();
         }
         *at = p[p.len() - 1];
-        out.push(Extrusion { role, points: p, closed: false, width_mm });
+        out.push(Extrusion {
+            role,
+            points: p,
+            closed: false,
+            width_mm,
+        });
     }
 }
 
@@ -106,13 +124,23 @@ pub struct Seams {
 
 /// Orders a layer's items from nozzle position `at`; returns the
 /// extrusions in print order and updates `seams.previous`.
-pub fn order_layer(items: LayerItems, at: &mut Point, seams: &mut Seams, w: Widths) -> Vec<Extrusion> {
+pub fn order_layer(
+    items: LayerItems,
+    at: &mut Point,
+    seams: &mut Seams,
+    w: Widths,
+) -> Vec<Extrusion> {
     let mut out = Vec::new();
     for p in items.skirt {
         let k = nearest_vertex(&p, *at);
         let points = start_at(&p, k);
         *at = points[0];
-        out.push(Extrusion { role: Role::Skirt, points, closed: true, width_mm: w.perimeter_mm });
+        out.push(Extrusion {
+            role: Role::Skirt,
+            points,
+            closed: true,
+            width_mm: w.perimeter_mm,
+        });
     }
     order_open(items.support, at, Role::Support, w.fill_mm, &mut out);
     let mut islands: Vec<Option<IslandPaths>> = items.islands.into_iter().map(Some).collect();
@@ -142,7 +170,9 @@ pub fn order_layer(items: LayerItems, at: &mut Point, seams: &mut Seams, w: Widt
         if best.1 == usize::MAX {
             break;
         }
-        let Some(isl) = islands[best.1].take() else { break };
+        let Some(isl) = islands[best.1].take() else {
+            break;
+        };
         let max_depth = isl.loops.iter().map(|l| l.depth).max().unwrap_or(0);
         for depth in (0..=max_depth).rev() {
             let mut ring: Vec<&Loop> = isl.loops.iter().filter(|l| l.depth == depth).collect();
@@ -154,14 +184,27 @@ pub fn order_layer(items: LayerItems, at: &mut Point, seams: &mut Seams, w: Widt
                     .min_by_key(|x| x.1)
                     .unwrap_or((0, 0));
                 let l = ring.swap_remove(i);
-                let aim = if seams.position == SeamPosition::Nearest { *at } else { target };
+                let aim = if seams.position == SeamPosition::Nearest {
+                    *at
+                } else {
+                    target
+                };
                 let points = start_at(&l.points, nearest_vertex(&l.points, aim));
                 if depth == 0 && first_outer_seam.is_none() {
                     first_outer_seam = Some(points[0]);
                 }
                 *at = points[0];
-                let role = if depth == 0 { Role::OuterWall } else { Role::InnerWall };
-                out.push(Extrusion { role, points, closed: true, width_mm: w.perimeter_mm });
+                let role = if depth == 0 {
+                    Role::OuterWall
+                } else {
+                    Role::InnerWall
+                };
+                out.push(Extrusion {
+                    role,
+                    points,
+                    closed: true,
+                    width_mm: w.perimeter_mm,
+                });
             }
         }
         order_open(isl.skin, at, Role::Skin, w.fill_mm, &mut out);
@@ -200,7 +243,14 @@ impl EdgeGrid {
         let cell_mm = MIN_GRID_CELL_MM.max((area / MAX_GRID_CELLS).sqrt());
         let nx = ((hi[0] - lo[0]) / cell_mm).ceil() as usize + 1;
         let ny = ((hi[1] - lo[1]) / cell_mm).ceil() as usize + 1;
-        let mut g = EdgeGrid { origin: lo, cell_mm, nx, ny, cells: vec![Vec::new(); nx * ny], edges: Vec::new() };
+        let mut g = EdgeGrid {
+            origin: lo,
+            cell_mm,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+            edges: Vec::new(),
+        };
         for (k, e) in edges.iter().enumerate() {
             let (i0, j0) = g.cell_of(e[0]);
             let (i1, j1) = g.cell_of(e[1]);
@@ -264,7 +314,12 @@ mod tests {
 
     #[test]
     fn travels_inside_do_not_cross_and_travels_out_do() {
-        let s = union_contours(&[vec![pt(0.0, 0.0), pt(10.0, 0.0), pt(10.0, 10.0), pt(0.0, 10.0)]]);
+        let s = union_contours(&[vec![
+            pt(0.0, 0.0),
+            pt(10.0, 0.0),
+            pt(10.0, 10.0),
+            pt(0.0, 10.0),
+        ]]);
         let g = EdgeGrid::new(&s);
         assert!(!g.crosses([1.0, 1.0], [9.0, 9.0]));
         assert!(g.crosses([5.0, 5.0], [15.0, 5.0]));

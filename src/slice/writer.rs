@@ -97,7 +97,12 @@ impl<'a> Writer<'a> {
         };
         self.push(Command::Positioning(Positioning::Absolute));
         self.push(Command::ExtrusionMode(m));
-        self.push(Command::SetPosition { x: None, y: None, z: None, e: Some(0.0) });
+        self.push(Command::SetPosition {
+            x: None,
+            y: None,
+            z: None,
+            e: Some(0.0),
+        });
         self.e_axis = 0.0;
         self.feed_mm_min = None;
     }
@@ -129,7 +134,11 @@ impl<'a> Writer<'a> {
     }
 
     fn block(&mut self, to: [f64; 3], speed: f64, accel: f64, de: f64) {
-        let d = [to[0] - self.pos[0], to[1] - self.pos[1], to[2] - self.pos[2]];
+        let d = [
+            to[0] - self.pos[0],
+            to[1] - self.pos[1],
+            to[2] - self.pos[2],
+        ];
         let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         if len > 0.0 {
             self.blocks.push(Block {
@@ -155,8 +164,17 @@ impl<'a> Writer<'a> {
         }
         let e = self.e_word(-self.s.retract_length_mm);
         let f = self.feed(self.s.retract_speed_mm_s);
-        self.push(Command::Move(Move { e: Some(e), f, ..Move::G1 }));
-        self.block(self.pos, self.s.retract_speed_mm_s, self.s.accel_mm_s2, -self.s.retract_length_mm);
+        self.push(Command::Move(Move {
+            e: Some(e),
+            f,
+            ..Move::G1
+        }));
+        self.block(
+            self.pos,
+            self.s.retract_speed_mm_s,
+            self.s.accel_mm_s2,
+            -self.s.retract_length_mm,
+        );
         self.retracted = true;
         self.retractions += 1;
     }
@@ -167,8 +185,17 @@ impl<'a> Writer<'a> {
         }
         let e = self.e_word(self.s.retract_length_mm);
         let f = self.feed(self.s.retract_speed_mm_s);
-        self.push(Command::Move(Move { e: Some(e), f, ..Move::G1 }));
-        self.block(self.pos, self.s.retract_speed_mm_s, self.s.accel_mm_s2, self.s.retract_length_mm);
+        self.push(Command::Move(Move {
+            e: Some(e),
+            f,
+            ..Move::G1
+        }));
+        self.block(
+            self.pos,
+            self.s.retract_speed_mm_s,
+            self.s.accel_mm_s2,
+            self.s.retract_length_mm,
+        );
         self.retracted = false;
     }
 
@@ -223,10 +250,18 @@ impl<'a> Writer<'a> {
         self.move_to([p[0], p[1], z]);
         if index == 1 {
             if self.s.hotend_temp_c != self.s.first_layer_hotend_temp_c {
-                self.push(Command::SetTemperature { heater: Heater::Hotend, target_c: self.s.hotend_temp_c, wait: false });
+                self.push(Command::SetTemperature {
+                    heater: Heater::Hotend,
+                    target_c: self.s.hotend_temp_c,
+                    wait: false,
+                });
             }
             if self.s.bed_temp_c != self.s.first_layer_bed_temp_c {
-                self.push(Command::SetTemperature { heater: Heater::Bed, target_c: self.s.bed_temp_c, wait: false });
+                self.push(Command::SetTemperature {
+                    heater: Heater::Bed,
+                    target_c: self.s.bed_temp_c,
+                    wait: false,
+                });
             }
         }
         if index as u32 == self.s.fan_off_layers && self.s.fan_fraction > 0.0 {
@@ -265,7 +300,11 @@ impl<'a> Writer<'a> {
         let filament_area = std::f64::consts::PI * 0.25 * self.s.filament_diameter_mm.powi(2);
         let e_per_mm = bead_area_mm2(x.width_mm, h) / filament_area;
         let tail: Vec<Point> = if x.closed {
-            x.points[1..].iter().copied().chain(std::iter::once(x.points[0])).collect()
+            x.points[1..]
+                .iter()
+                .copied()
+                .chain(std::iter::once(x.points[0]))
+                .collect()
         } else {
             x.points[1..].to_vec()
         };
@@ -281,7 +320,13 @@ impl<'a> Writer<'a> {
             self.filament_by_role[role_index] += de;
             let e = self.e_word(de);
             let f = self.feed(speed);
-            self.push(Command::Move(Move { x: Some(px), y: Some(py), e: Some(e), f, ..Move::G1 }));
+            self.push(Command::Move(Move {
+                x: Some(px),
+                y: Some(py),
+                e: Some(e),
+                f,
+                ..Move::G1
+            }));
             self.block([px, py, z], speed, self.s.accel_mm_s2, de);
         }
     }

@@ -4,9 +4,12 @@
 //! pause, cancel and resume.
 
 use crate::generate::ShellArgs;
-use crate::send::SendArgs;
-use crate::slice::{SliceSettingsArgs, check_first, input_mesh, output_path, print_timings, run_slice, write_preview};
 use crate::outln;
+use crate::send::SendArgs;
+use crate::slice::{
+    SliceSettingsArgs, check_first, input_mesh, output_path, print_timings, run_slice,
+    write_preview,
+};
 use anyhow::Result;
 use clap::Args;
 use shellprint::slice::{self, SliceOptions};
@@ -82,7 +85,12 @@ pub fn run(args: PrintArgs) -> Result<ExitCode> {
         None => tmp.path().join("job.gcode"),
     };
     slice::write_gcode(&job, &file)?;
-    outln!("G-code: {} ({} commands); sending to {}", file.display(), job.commands.len(), args.port);
+    outln!(
+        "G-code: {} ({} commands); sending to {}",
+        file.display(),
+        job.commands.len(),
+        args.port
+    );
     drop(job);
     let send = SendArgs {
         file,

@@ -79,14 +79,20 @@ impl SliceSettingsArgs {
             None => None,
             Some("rectilinear") => Some(InfillPattern::Rectilinear),
             Some("gyroid") => Some(InfillPattern::Gyroid),
-            Some(p) => bail!(bad("--infill-pattern", format!("`{p}` is not rectilinear or gyroid"))),
+            Some(p) => bail!(bad(
+                "--infill-pattern",
+                format!("`{p}` is not rectilinear or gyroid")
+            )),
         };
         let supports = match self.supports.as_deref() {
             None => None,
             Some("auto") => Some(SupportPolicy::Auto),
             Some("refuse") => Some(SupportPolicy::Refuse),
             Some("off") => Some(SupportPolicy::Off),
-            Some(p) => bail!(bad("--supports", format!("`{p}` is not auto, refuse or off"))),
+            Some(p) => bail!(bad(
+                "--supports",
+                format!("`{p}` is not auto, refuse or off")
+            )),
         };
         Ok(Overrides {
             layer_height_mm: self.layer_height_mm,
@@ -106,10 +112,16 @@ pub fn output_path(path: &Path, exts: &[&str], flag: &str, overwrite: bool) -> R
         .and_then(|e| e.to_str())
         .is_some_and(|e| exts.iter().any(|x| e.eq_ignore_ascii_case(x)));
     if !ok {
-        bail!(bad(flag, format!("{}: expected a .{} file", path.display(), exts[0])));
+        bail!(bad(
+            flag,
+            format!("{}: expected a .{} file", path.display(), exts[0])
+        ));
     }
     if path.exists() && !overwrite {
-        bail!(bad(flag, format!("{} exists; pass --overwrite to replace it", path.display())));
+        bail!(bad(
+            flag,
+            format!("{} exists; pass --overwrite to replace it", path.display())
+        ));
     }
     Ok(())
 }
@@ -122,7 +134,9 @@ pub fn mesh_file(shell: &ShellArgs) -> Option<&Path> {
 }
 
 /// The mesh to slice, a label for it, and the solid when it was generated.
-pub fn input_mesh(shell: &ShellArgs) -> Result<(Mesh, String, Option<shellprint::mesh::build::Solid>)> {
+pub fn input_mesh(
+    shell: &ShellArgs,
+) -> Result<(Mesh, String, Option<shellprint::mesh::build::Solid>)> {
     if let Some(f) = mesh_file(shell) {
         let mesh = shellprint::mesh::io::read::load_mesh(f)?;
         return Ok((mesh, f.display().to_string(), None));
@@ -163,10 +177,16 @@ pub fn check_first(
     if !report.pass {
         crate::out!("{}", report.summary());
         if !s.force {
-            outln!("not sliced: the part fails the {} check; --force slices it anyway", profile.name);
+            outln!(
+                "not sliced: the part fails the {} check; --force slices it anyway",
+                profile.name
+            );
             return Ok(None);
         }
-        outln!("--force: slicing although the part fails the {} check", profile.name);
+        outln!(
+            "--force: slicing although the part fails the {} check",
+            profile.name
+        );
     }
     Ok(Some(report.detail.up))
 }
@@ -175,7 +195,9 @@ pub fn check_first(
 pub fn run_slice(mesh: &Mesh, opts: &SliceOptions) -> Result<Sliced> {
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(0);
-        if let Ok(style) = indicatif::ProgressStyle::with_template("{msg:10} {bar:30} {pos}/{len} layers") {
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{msg:10} {bar:30} {pos}/{len} layers")
+        {
             b.set_style(style);
         }
         b
@@ -208,13 +230,22 @@ pub fn write_preview(job: &Sliced, path: &Path) -> Result<()> {
     outln!(
         "preview: {} (layers {}; red outer wall, orange inner walls, purple skin, green infill, blue support, grey skirt and travel)",
         path.display(),
-        chosen.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ")
+        chosen
+            .iter()
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     Ok(())
 }
 
 pub fn print_timings(job: &Sliced) {
-    let t: Vec<String> = job.report.stage_s.iter().map(|(n, s)| format!("{n} {s:.3} s")).collect();
+    let t: Vec<String> = job
+        .report
+        .stage_s
+        .iter()
+        .map(|(n, s)| format!("{n} {s:.3} s"))
+        .collect();
     eprintln!("timings: {}", t.join(", "));
 }
 
@@ -223,7 +254,12 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
     let overrides = args.settings.overrides()?;
     // Refuse what cannot slice before any work: a non-FDM profile, bad settings.
     SliceOptions::new(&profile, &overrides, "")?;
-    output_path(&args.output, &["gcode", "gco", "g"], "--output", args.overwrite)?;
+    output_path(
+        &args.output,
+        &["gcode", "gco", "g"],
+        "--output",
+        args.overwrite,
+    )?;
     if let Some(p) = &args.settings.preview {
         output_path(p, &["png"], "--preview", args.overwrite)?;
     }
@@ -241,7 +277,11 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
     }
     slice::write_gcode(&job, &args.output)?;
     crate::out!("{}", job.report.summary(&job.stats));
-    outln!("G-code: {} ({} commands)", args.output.display(), job.commands.len());
+    outln!(
+        "G-code: {} ({} commands)",
+        args.output.display(),
+        job.commands.len()
+    );
     if let Some(p) = &args.settings.preview {
         write_preview(&job, p)?;
     }
