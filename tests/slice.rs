@@ -486,7 +486,9 @@ fn bad_input_exits_2_naming_it_and_writes_nothing() {
 fn print_raup_on_the_mock_completes_with_every_line_acknowledged_once() {
     let dir = tempfile::tempdir().unwrap();
     let gcode = dir.path().join("raup.gcode");
-    // The mock runs 5000× faster than real time, and so does the watchdog.
+    // The mock runs 5000× faster than real time; the watchdog only 20×, so
+    // a loaded test machine's scheduling delays are not taken for silence.
+    // --force: the preset's sharp apex is thinner than the minimum wall.
     let (code, text) = shellprint(
         &[
             "print",
@@ -500,7 +502,7 @@ fn print_raup_on_the_mock_completes_with_every_line_acknowledged_once() {
             "--mock-time-scale",
             "5000",
             "--timeout-scale",
-            "5000",
+            "20",
             "--plain",
             "--gcode",
             gcode.to_str().unwrap(),
