@@ -3,7 +3,7 @@
 //! input, supports, and `shellprint print` against the mock printer.
 
 use glam::DVec3;
-use shellprint::gcode::lint::{MachineLimits, lint};
+use shellprint::gcode::lint::lint;
 use shellprint::mesh::Mesh;
 use shellprint::slice::contours::slice_mesh;
 use shellprint::slice::poly::{self, area_mm2, union_contours};

@@ -130,11 +130,11 @@ fn strip_framing(body: &str) -> (&str, bool) {
             framed = true;
         }
     }
-    if let Some(i) = s.rfind('*') {
-        if s[i + 1..].trim().bytes().all(|b| b.is_ascii_digit()) {
-            s = s[..i].trim_end();
-            framed = true;
-        }
+    if let Some(i) = s.rfind('*')
+        && s[i + 1..].trim().bytes().all(|b| b.is_ascii_digit())
+    {
+        s = s[..i].trim_end();
+        framed = true;
     }
     (s, framed)
 }
@@ -192,25 +192,23 @@ pub fn lint(text: &str, limits: &MachineLimits) -> LintReport {
             )));
         }
         let temp = cmd.get('S').or(cmd.get('R'));
-        if cmd.is('M', 104) || cmd.is('M', 109) {
-            if let Some(t) = temp {
-                if t > limits.max_hotend_c || t < 0.0 {
-                    report.problems.push(problem(format!(
-                        "hotend temperature {t} °C outside 0..={} °C",
-                        limits.max_hotend_c
-                    )));
-                }
-            }
+        if (cmd.is('M', 104) || cmd.is('M', 109))
+            && let Some(t) = temp
+            && (t > limits.max_hotend_c || t < 0.0)
+        {
+            report.problems.push(problem(format!(
+                "hotend temperature {t} °C outside 0..={} °C",
+                limits.max_hotend_c
+            )));
         }
-        if cmd.is('M', 140) || cmd.is('M', 190) {
-            if let Some(t) = temp {
-                if t > limits.max_bed_c || t < 0.0 {
-                    report.problems.push(problem(format!(
-                        "bed temperature {t} °C outside 0..={} °C",
-                        limits.max_bed_c
-                    )));
-                }
-            }
+        if (cmd.is('M', 140) || cmd.is('M', 190))
+            && let Some(t) = temp
+            && (t > limits.max_bed_c || t < 0.0)
+        {
+            report.problems.push(problem(format!(
+                "bed temperature {t} °C outside 0..={} °C",
+                limits.max_bed_c
+            )));
         }
         let eff = state.apply(&cmd);
         if let Some(p) = eff.moved_to_mm {

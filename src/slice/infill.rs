@@ -116,7 +116,7 @@ fn march(
     let point_on = |e: usize| -> Point {
         let cell = e / 2;
         let (i, j) = (cell % nx, cell / nx);
-        let (a, b, di, dj) = if e % 2 == 0 {
+        let (a, b, di, dj) = if e.is_multiple_of(2) {
             (g(i, j), g(i + 1, j), 1.0, 0.0)
         } else {
             (g(i, j), g(i, j + 1), 0.0, 1.0)
@@ -212,7 +212,7 @@ fn march(
 
 /// Angle of sparse rectilinear lines on layer `index`: 45° and 135°, alternating.
 pub fn sparse_angle(index: usize) -> f64 {
-    if index % 2 == 0 {
+    if index.is_multiple_of(2) {
         PI / 4.0
     } else {
         3.0 * PI / 4.0
@@ -221,7 +221,11 @@ pub fn sparse_angle(index: usize) -> f64 {
 
 /// Angle of solid lines on layer `index`: ±45°, alternating.
 pub fn solid_angle(index: usize) -> f64 {
-    if index % 2 == 0 { PI / 4.0 } else { -PI / 4.0 }
+    if index.is_multiple_of(2) {
+        PI / 4.0
+    } else {
+        -PI / 4.0
+    }
 }
 
 #[cfg(test)]

@@ -1,7 +1,10 @@
 //! Geometry core: shell models, solids, presets, STL, the `generate` command.
 
+mod body;
 mod cli;
+mod derivatives;
 mod models;
+mod relief;
 mod volume;
 
 use shellprint::mesh::build::{Solid, build_solid};
@@ -9,14 +12,27 @@ use shellprint::mesh::tessellate::TessellationOptions;
 use shellprint::shell::presets::{shell_preset, shell_preset_names};
 use shellprint::shell::spec::{ModelSpec, ShellSpec};
 
-/// Tests tessellate at this tolerance (or the preset's, if coarser) to stay
-/// fast; the volume bound still holds with a wide margin.
-pub const TEST_TOL_MM: f64 = 0.002;
-
+/// The solid `generate` would write: the spec's tolerance, coarsened where
+/// needed to stay within the default budget of 1 M triangles.
 pub fn build(spec: &ShellSpec) -> Solid {
-    let opts = TessellationOptions::from_spec(spec);
-    let opts = opts.with_tolerance(opts.chord_tol_mm.max(TEST_TOL_MM));
-    build_solid(spec, &opts).unwrap()
+    build_solid(spec, &TessellationOptions::from_spec(spec)).unwrap()
+}
+
+/// Every preset's spec and solid at the test tolerance, built once for all
+/// the tests that read them.
+pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
+    static SOLIDS: std::sync::OnceLock<Vec<(&'static str, ShellSpec, Solid)>> =
+        std::sync::OnceLock::new();
+    SOLIDS.get_or_init(|| {
+        shell_preset_names()
+            .into_iter()
+            .map(|name| {
+                let spec = shell_preset(name).unwrap();
+                let solid = build(&spec);
+                (name, spec, solid)
+            })
+            .collect()
+    })
 }
 
 /// Closed, consistently oriented, one component, Euler characteristic 2.
@@ -30,7 +46,7 @@ pub fn assert_closed_sphere(name: &str, solid: &Solid) {
         solid.mesh.positions.len(),
         "{name}: unused vertices"
     );
-    assert_eq!(solid.normals.len(), solid.mesh.positions.len(), "{name}");
+    assert_eq!(solid.normals().len(), solid.mesh.positions.len(), "{name}");
     let v = solid.mesh.signed_volume();
     assert!(v > 0.0, "{name}: volume {v}");
 }
@@ -59,13 +75,11 @@ fn arc_panels(spec: &ShellSpec) -> usize {
 
 #[test]
 fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
-    let names = shell_preset_names();
-    assert!(names.len() >= 22, "presets: {names:?}");
+    let all = presets();
+    assert!(all.len() >= 22, "presets: {}", all.len());
     let mut failures = Vec::new();
-    for name in names {
-        let spec = shell_preset(name).unwrap();
-        let solid = build(&spec);
-        assert_closed_sphere(name, &solid);
+    for (name, spec, solid) in all {
+        assert_closed_sphere(name, solid);
 
         let surfaces = spec.surfaces().unwrap();
         let sigma = volume::orientation(surfaces.base.as_ref());
@@ -73,21 +87,27 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
             outer: surfaces.outer.as_ref(),
             base: surfaces.base.as_ref(),
             sigma,
-            t: solid.thickness_mm,
+            t: solid.thickness_mm(),
             closed: surfaces.outer.s_closed(),
         };
         let theta = surfaces.outer.theta_range();
-        let panels = (arc_panels(&spec), outer_theta_panels(&spec, theta), 192);
+        let panels = (arc_panels(spec), outer_theta_panels(spec, theta), 192);
         let expected =
-            volume::solid_volume(&loops, theta, solid.cavity.map(|c| c.theta_start), panels);
+            volume::solid_volume(&loops, theta, solid.cavity().map(|c| c.theta_start), panels);
         let got = solid.mesh.signed_volume();
-        let rel = (got - expected).abs() / expected;
+        // Every edge keeps within the chord tolerance of the surface, so the
+        // mesh lies in a band of that width around it: the volumes differ by
+        // at most tolerance × area (plus the integral's own 0.1%).
+        let area = solid.mesh.area();
+        let bound = solid.chord_tol_mm * area + 0.001 * expected;
         let line = format!(
-            "{name}: mesh volume {got:.1} mm³, integral {expected:.1} mm³ ({:.3}%)",
-            100.0 * rel
+            "{name}: mesh volume {got:.1} mm³, integral {expected:.1} mm³ (off {:.1} mm³, {:.3}%; bound {bound:.1} mm³ at {:.3} mm)",
+            (got - expected).abs(),
+            100.0 * (got - expected).abs() / expected,
+            solid.chord_tol_mm
         );
         eprintln!("{line}");
-        if rel >= 0.005 {
+        if (got - expected).abs() > bound {
             failures.push(line);
         }
     }

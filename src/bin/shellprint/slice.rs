@@ -13,10 +13,6 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Chord tolerance a generated shell is tessellated at for slicing, mm:
-/// the contours' own tolerance (5 µm), far below a 0.4 mm nozzle's line.
-pub const SLICE_CHORD_TOL_MM: f64 = 0.005;
-
 #[derive(Args, Debug, Clone)]
 pub struct SliceSettingsArgs {
     /// Printer profile: a built-in FDM profile (fdm-pla-0.4) or a path to a .toml.
@@ -133,7 +129,8 @@ pub fn mesh_file(shell: &ShellArgs) -> Option<&Path> {
     matches!(ext.as_str(), "stl" | "3mf").then_some(p)
 }
 
-/// The mesh to slice, a label for it, and the solid when it was generated.
+/// The mesh to slice, a label for it, and the solid when it was generated
+/// (the mesh `generate` would write for the same arguments).
 pub fn input_mesh(
     shell: &ShellArgs,
 ) -> Result<(Mesh, String, Option<shellprint::mesh::build::Solid>)> {
@@ -141,11 +138,9 @@ pub fn input_mesh(
         let mesh = shellprint::mesh::io::read::load_mesh(f)?;
         return Ok((mesh, f.display().to_string(), None));
     }
-    let mut spec = shell.spec()?;
-    if shell.tolerance.is_none() {
-        spec.mesh.chord_tol_mm = spec.mesh.chord_tol_mm.max(SLICE_CHORD_TOL_MM);
-        spec.validate()?;
-    }
+    // The body's default tessellation (the spec's chord tolerance, coarsened
+    // as needed to stay within the triangle budget), as `generate` writes it.
+    let spec = shell.spec()?;
     let what = match (&shell.preset, &shell.spec) {
         (Some(p), _) => format!("preset {p}"),
         (None, Some(p)) => p.display().to_string(),
