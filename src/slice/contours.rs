@@ -156,9 +156,11 @@ pub fn slice_mesh(mesh: &Mesh, zs: &[f64]) -> Result<(Vec<Vec<Contour>>, MeshSli
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let z = tri.map(|v| mesh.positions[v as usize].z);
         let (lo, hi) = (z[0].min(z[1]).min(z[2]), z[0].max(z[1]).max(z[2]));
-        // Planes h with lo <= h < hi cut it (a vertex on h counts as above).
-        let first = zs.partition_point(|&h| h < lo);
-        let last = zs.partition_point(|&h| h < hi);
+        // Planes h with lo < h <= hi cut it: a vertex on h counts as above,
+        // so a triangle is cut when its highest vertex is at or above h and
+        // its lowest below (as `triangle_segment` decides).
+        let first = zs.partition_point(|&h| h <= lo);
+        let last = zs.partition_point(|&h| h <= hi);
         for b in &mut buckets[first..last] {
             b.push(t as u32);
         }
@@ -231,9 +233,14 @@ mod tests {
         assert_eq!(layers[1].len(), 1);
         let a = crate::slice::poly::contour_area_mm2(&layers[1][0]);
         assert!((a - 200.0).abs() < 1e-6, "{a}");
-        // Planes through the bottom or top face: every vertex counts as on
-        // one side, so nothing is cut (layers are cut mid-height, never there).
-        assert!(layers[0].is_empty() && layers[2].is_empty());
+        // A vertex on a plane counts as above it: the plane through the
+        // bottom face cuts nothing (all above), the one through the top face
+        // cuts the walls just under it (the top edge, the full square).
+        // Layers are cut mid-height, never there.
+        assert!(layers[0].is_empty());
+        assert_eq!(layers[2].len(), 1);
+        let top = crate::slice::poly::contour_area_mm2(&layers[2][0]);
+        assert!((top - 200.0).abs() < 1e-6, "{top}");
         assert!((area_mm2(&union_contours(&layers[1])) - 200.0).abs() < 1e-6);
     }
 
