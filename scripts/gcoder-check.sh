@@ -18,7 +18,7 @@ bin=target/release/shellprint
 [ -x "$bin" ] || cargo build --release
 out=target/ci-gcoder
 mkdir -p "$out"
-"$bin" generate --preset "$preset" --tolerance 0.005 -o "$out/$preset.stl" --overwrite
+"$bin" generate --preset "$preset" -o "$out/$preset.stl" --overwrite
 # --force: the preset's sharp apex is thinner than the profile's minimum wall
 # (the check reports it); the slicer prints what fits there.
 "$bin" slice "$out/$preset.stl" --profile fdm-pla-0.4 --force -o "$out/$preset.gcode" --overwrite
