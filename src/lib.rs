@@ -19,6 +19,7 @@ pub(crate) mod proptest_seed;
 pub mod render;
 pub mod send;
 pub mod shell;
+pub mod slice;
 pub mod tolerances;
 
 pub use error::{Error, ErrorClass, Result};

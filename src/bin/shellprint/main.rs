@@ -12,7 +12,9 @@ mod out;
 mod pattern;
 mod presets;
 mod preview;
+mod print;
 mod send;
+mod slice;
 
 #[derive(Parser)]
 #[command(
@@ -41,6 +43,10 @@ enum Command {
     Pattern(pattern::PatternArgs),
     /// Draw a shell (with its pattern) or a mesh file as a PNG.
     Preview(Box<preview::PreviewArgs>),
+    /// Slice a shell (preset or spec) or an STL/3MF file into Marlin G-code.
+    Slice(Box<slice::SliceArgs>),
+    /// Generate, check, slice and send a shell to a printer (or `--port mock`).
+    Print(Box<print::PrintArgs>),
 }
 
 /// Exit codes, as documented in the README.
@@ -75,6 +81,8 @@ fn main() -> ExitCode {
         Command::Check(args) => check::run(&args),
         Command::Pattern(args) => pattern::run(args),
         Command::Preview(args) => preview::run(&args),
+        Command::Slice(args) => slice::run(&args),
+        Command::Print(args) => print::run(*args),
     };
     match result {
         Ok(code) => code,
