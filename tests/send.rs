@@ -3,6 +3,8 @@
 //! of hanging; simulated time runs faster than wall time (time scale) and the
 //! sender's watchdog is scaled by the same factor.
 
+#![cfg(unix)]
+
 use firmware_mocks::{
     Executed, Fault, FaultPlan, HeaterModel, LinkConfig, MockConfig, MockPrinter,
 };

@@ -11,9 +11,13 @@
 
 pub mod dialect;
 pub mod firmware;
+// The firmware is pure (bytes in, replies out); only the link needs
+// pseudo-terminals, so only it is Unix-only.
+#[cfg(unix)]
 pub mod pty;
 mod rng;
 
 pub use dialect::Dialect;
 pub use firmware::{Executed, Fault, FaultPlan, Firmware, HeaterModel, MockConfig, MockStats};
+#[cfg(unix)]
 pub use pty::{LinkConfig, MockPrinter};

@@ -1,7 +1,5 @@
 use super::*;
 
-use super::*;
-
 fn frame(n: i64, c: &str) -> String {
     let body = format!("N{n} {c}");
     let cs = body.bytes().fold(0u8, |a, b| a ^ b);

@@ -208,18 +208,7 @@ pub fn run(args: SendArgs) -> anyhow::Result<ExitCode> {
     // The port: a real one, or the mock on a pseudo-terminal.
     let _mock;
     let port_path = if args.port == "mock" {
-        let cfg = firmware_mocks::MockConfig {
-            advanced_ok: args.mock_advanced_ok,
-            ..Default::default()
-        };
-        let link = firmware_mocks::LinkConfig {
-            baud: args.mock_emulate_baud.then_some(limits.baud),
-            time_scale: args.mock_time_scale,
-            reset_on_open_boot_s: args.mock_dtr_reset.then_some(MOCK_BOOT_S),
-        };
-        let m =
-            firmware_mocks::MockPrinter::start(cfg, link).context("starting the mock printer")?;
-        let p = m.path().display().to_string();
+        let (m, p) = start_mock(&args, &limits)?;
         eprintln!("mock printer on {p}");
         _mock = Some(m);
         p
@@ -367,6 +356,35 @@ pub fn run(args: SendArgs) -> anyhow::Result<ExitCode> {
             limits.baud
         ),
     }
+}
+
+/// The mock printer on a pseudo-terminal, and the terminal's path.
+#[cfg(unix)]
+fn start_mock(
+    args: &SendArgs,
+    limits: &MachineLimits,
+) -> anyhow::Result<(firmware_mocks::MockPrinter, String)> {
+    let cfg = firmware_mocks::MockConfig {
+        advanced_ok: args.mock_advanced_ok,
+        ..Default::default()
+    };
+    let link = firmware_mocks::LinkConfig {
+        baud: args.mock_emulate_baud.then_some(limits.baud),
+        time_scale: args.mock_time_scale,
+        reset_on_open_boot_s: args.mock_dtr_reset.then_some(MOCK_BOOT_S),
+    };
+    let m = firmware_mocks::MockPrinter::start(cfg, link).context("starting the mock printer")?;
+    let p = m.path().display().to_string();
+    Ok((m, p))
+}
+
+/// Pseudo-terminals exist only on Unix: elsewhere `--port mock` is refused.
+#[cfg(not(unix))]
+fn start_mock(_args: &SendArgs, _limits: &MachineLimits) -> anyhow::Result<((), String)> {
+    anyhow::bail!(shellprint::Error::spec(
+        "--port",
+        "the mock printer runs on a pseudo-terminal, which this system does not have"
+    ))
 }
 
 pub fn ports() -> anyhow::Result<ExitCode> {

@@ -1,5 +1,5 @@
-//! `mock-printer`: a mock Marlin printer on a pseudo-terminal. Prints the
-//! path to open (e.g. `/dev/pts/7`) and runs until killed.
+// `mock-printer`: a mock Marlin printer on a pseudo-terminal. Prints the
+// path to open (e.g. `/dev/pts/7`) and runs until killed.
 
 use firmware_mocks::{Dialect, Fault, LinkConfig, MockConfig, MockPrinter};
 use std::process::ExitCode;
@@ -98,7 +98,7 @@ fn parse(args: &[String]) -> Result<(MockConfig, LinkConfig), String> {
     Ok((cfg, link))
 }
 
-fn main() -> ExitCode {
+pub fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (cfg, link) = match parse(&args) {
         Ok(x) => x,
