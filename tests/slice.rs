@@ -242,7 +242,7 @@ fn a_solid_cube_fills_its_volume_centred_on_the_bed_and_the_lint_takes_it_unchan
     assert!(r.fixes.is_empty(), "{:?}", r.fixes);
     // 10 mm at 0.2 mm: 50 layers.
     assert_eq!(g.lines().filter(|l| l.starts_with(";LAYER:")).count(), 50);
-    assert_eq!(r.job.layers, 49);
+    assert_eq!(r.job.layers, 50);
     // A solid cube: beads of cross-section h·s at spacing s fill it; the
     // extruded volume is the cube's 4000 mm³ (infill overlap adds ~2%).
     let by = filament_by_type(&g);
