@@ -16,6 +16,62 @@ pub const FIX_ROUNDS: usize = 4;
 /// minimum: thinner spots that remain are the shape's own (a sharp apex).
 pub const FIX_MAX_WALLS: f64 = 2.0;
 
+/// `fit_to_profile` cuts the spire where it is this many times the
+/// profile's minimum wall across: a solid tip of exactly the minimum
+/// measures thinner than that at its rim, where the rays leave it slantwise.
+pub const APEX_WIDTH_WALLS: f64 = 1.5;
+
+/// What [`fit_to_profile`] may change.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ProfileFit {
+    /// The user gave the wall thickness (command line): keep it as given,
+    /// and let the check judge it.
+    pub wall_given: bool,
+    /// Keep the full spire, however fine its tip.
+    pub keep_apex: bool,
+}
+
+/// The spec made for `profile` before anything is built: the wall at least
+/// the profile's minimum (unless the user gave one), and the spire cut where
+/// it is wide enough to print (unless `keep_apex`). Returns the spec and one
+/// note per change. A thicker wall or wider cut in the spec wins.
+pub fn fit_to_profile(
+    mut spec: ShellSpec,
+    profile: &Profile,
+    fit: ProfileFit,
+) -> Result<(ShellSpec, Vec<String>)> {
+    let mut notes = Vec::new();
+    let min_wall = profile.min_wall_mm;
+    if !fit.wall_given && spec.wall.thickness_mm < min_wall {
+        notes.push(format!(
+            "wall {} mm raised to {}'s minimum of {min_wall} mm",
+            spec.wall.thickness_mm, profile.name
+        ));
+        spec.wall.thickness_mm = min_wall;
+    }
+    if !fit.keep_apex {
+        let width = APEX_WIDTH_WALLS * min_wall;
+        if spec.wall.apex_min_width_mm.is_none_or(|w| w < width) {
+            spec.wall.apex_min_width_mm = Some(width);
+        }
+    }
+    spec.validate()?;
+    Ok((spec, notes))
+}
+
+/// A line saying where the spire was cut, if it was.
+pub fn apex_note(spec: &ShellSpec, solid: &Solid) -> Option<String> {
+    let full = spec.surfaces().ok()?.outer.theta_range().0;
+    let (cut, _) = solid.body.theta_range();
+    (cut > full).then(|| {
+        format!(
+            "apex cut at turn {:.2} of the spire, where it is {:.2} mm across (keep it: --keep-apex)",
+            (cut - full) / std::f64::consts::TAU,
+            solid.body.apex_width_mm()
+        )
+    })
+}
+
 /// What to do when the check fails.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Policy {

@@ -173,6 +173,10 @@ pub struct WallSpec {
     /// Lay the inner wall only over the last N turns (the rest is solid);
     /// absent: as far towards the apex as the wall fits.
     pub inner_turns: Option<f64>,
+    /// Start the shell where its outer loop is at least this wide (mm):
+    /// the spire's finer tip is cut off and capped. `generate --profile`
+    /// sets it from the profile's minimum wall; absent: the full spire.
+    pub apex_min_width_mm: Option<f64>,
 }
 
 fn default_thickness_mm() -> f64 {
@@ -184,6 +188,7 @@ impl Default for WallSpec {
         WallSpec {
             thickness_mm: default_thickness_mm(),
             inner_turns: None,
+            apex_min_width_mm: None,
         }
     }
 }
@@ -301,6 +306,9 @@ impl ShellSpec {
             0.01,
             self.size_mm / 4.0,
         )?;
+        if let Some(w) = self.wall.apex_min_width_mm {
+            in_range("wall.apex_min_width_mm", w, 0.0, self.size_mm / 4.0)?;
+        }
         if let Some(n) = self.wall.inner_turns {
             in_range("wall.inner_turns", n, 0.05, 1000.0)?;
         }

@@ -191,6 +191,39 @@ impl<S: Surface> Surface for Scaled<S> {
     }
 }
 
+/// A surface whose θ range starts later: the spire cut at `theta_start`.
+pub struct FromTheta<S> {
+    pub inner: S,
+    pub theta_start: f64,
+}
+
+impl<S: Surface> Surface for FromTheta<S> {
+    fn eval(&self, s: f64, theta: f64) -> SurfacePoint {
+        self.inner.eval(s, theta)
+    }
+    fn eval2(&self, s: f64, theta: f64) -> SurfaceJet {
+        self.inner.eval2(s, theta)
+    }
+    fn point(&self, s: f64, theta: f64) -> DVec3 {
+        self.inner.point(s, theta)
+    }
+    fn s_range(&self) -> (f64, f64) {
+        self.inner.s_range()
+    }
+    fn theta_range(&self) -> (f64, f64) {
+        (self.theta_start, self.inner.theta_range().1)
+    }
+    fn s_closed(&self) -> bool {
+        self.inner.s_closed()
+    }
+    fn whorl_period(&self) -> f64 {
+        self.inner.whorl_period()
+    }
+    fn growth(&self, theta: f64) -> Growth {
+        self.inner.growth(theta)
+    }
+}
+
 /// Forwards every method to the pointee (for `&`, `Box` and `Arc`).
 macro_rules! forward_surface {
     ($($ptr:ty),*) => {$(

@@ -46,6 +46,11 @@ pub struct ShellArgs {
     /// rather than coarsen it.
     #[arg(long)]
     pub exact_tolerance: bool,
+    /// With a profile: keep the full spire even where its tip is finer than
+    /// the process prints (by default it is cut where it is 1.5 × the
+    /// profile's minimum wall across, and capped).
+    #[arg(long)]
+    pub keep_apex: bool,
 }
 
 impl ShellArgs {
@@ -58,6 +63,19 @@ impl ShellArgs {
             max_triangles: self.max_triangles,
             coarsen: self.exact_tolerance.then_some(false),
         }
+    }
+
+    /// The spec made for `profile` (see `prepare::fit_to_profile`), with a
+    /// note per change.
+    pub fn spec_for(
+        &self,
+        profile: &shellprint::printer::Profile,
+    ) -> Result<(ShellSpec, Vec<String>)> {
+        let fit = prepare::ProfileFit {
+            wall_given: self.thickness_mm.is_some(),
+            keep_apex: self.keep_apex,
+        };
+        Ok(prepare::fit_to_profile(self.spec()?, profile, fit)?)
     }
 
     /// The spec with the command-line overrides applied and re-validated.
@@ -144,7 +162,15 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
         args.shell.spec.as_deref(),
         args.overwrite,
     )?;
-    let spec = args.shell.spec()?;
+    let loaded = args
+        .profile
+        .as_deref()
+        .map(shellprint::printer::load)
+        .transpose()?;
+    let (spec, fit_notes) = match &loaded {
+        Some(p) => args.shell.spec_for(p)?,
+        None => (args.shell.spec()?, Vec::new()),
+    };
     let pattern = if format.has_colour() {
         args.colour.pattern_spec(&spec)?
     } else {
@@ -152,11 +178,16 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
     };
     let started = Instant::now();
     let solid = prepare::build(&spec)?;
+    for note in fit_notes
+        .iter()
+        .chain(prepare::apex_note(&spec, &solid).as_ref())
+    {
+        outln!("{note}");
+    }
     let mut profile = None;
-    let (spec, solid) = match &args.profile {
+    let (spec, solid) = match loaded {
         None => (spec, solid),
-        Some(name) => {
-            let p = shellprint::printer::load(name)?;
+        Some(p) => {
             let policy = Policy {
                 fix: args.fix,
                 force: args.force,

@@ -33,6 +33,7 @@
 //! Points of the body are in model millimetres; add [`ShellBody::placement`]
 //! for the printed position (lowest point on z = 0, centred in x and y).
 
+mod apex;
 mod fit;
 mod section;
 
@@ -43,7 +44,7 @@ pub use section::{
 use crate::error::{Error, Result};
 use crate::shell::overlap::{self, WhorlOverlap};
 use crate::shell::spec::ShellSpec;
-use crate::shell::surface::Surface;
+use crate::shell::surface::{FromTheta, Surface};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
@@ -58,6 +59,8 @@ const PLACEMENT_MAX_ROWS: usize = 4096;
 const PLACEMENT_NEWTON_STEPS: usize = 30;
 /// Samples of the lip loop for the outward sign.
 const ORIENTATION_SAMPLES: usize = 512;
+/// Height of the cone capping a cut spire, in loop widths.
+pub const APEX_CONE_HEIGHT: f64 = 0.5;
 /// Two points closer than this (relative to the shell's scale) coincide.
 const POINT_APEX_REL: f64 = 1e-12;
 
@@ -84,6 +87,9 @@ pub struct ShellBody {
     apex_point: bool,
     placement: DVec3,
     overlap: WhorlOverlap,
+    /// The spire was cut (`wall.apex_min_width_mm`): the apex cap is a low
+    /// cone rather than flat.
+    apex_cut: bool,
 }
 
 impl std::fmt::Debug for ShellBody {
@@ -104,12 +110,34 @@ impl ShellBody {
     /// The body of a spec at its own wall settings.
     pub fn from_spec(spec: &ShellSpec) -> Result<ShellBody> {
         let surfaces = spec.surfaces()?;
-        ShellBody::new(
-            Arc::from(surfaces.outer),
-            Arc::from(surfaces.base),
-            spec.wall.thickness_mm,
-            spec.wall.inner_turns,
-        )
+        let (outer, base): (Arc<dyn Surface>, Arc<dyn Surface>) =
+            (Arc::from(surfaces.outer), Arc::from(surfaces.base));
+        let apex = spec
+            .wall
+            .apex_min_width_mm
+            .and_then(|w| apex::first_theta_with_width(outer.as_ref(), w));
+        let (outer, base) = match apex {
+            None => (outer, base),
+            Some(theta_start) => (
+                Arc::new(FromTheta {
+                    inner: outer,
+                    theta_start,
+                }) as Arc<dyn Surface>,
+                Arc::new(FromTheta {
+                    inner: base,
+                    theta_start,
+                }) as Arc<dyn Surface>,
+            ),
+        };
+        let mut body = ShellBody::new(outer, base, spec.wall.thickness_mm, spec.wall.inner_turns)?;
+        body.apex_cut = apex.is_some();
+        Ok(body)
+    }
+
+    /// The width of the outer loop at the apex (its narrowest extent,
+    /// twice the smallest distance from its centroid), in mm.
+    pub fn apex_width_mm(&self) -> f64 {
+        apex::loop_width(self.outer.as_ref(), self.theta_range.0)
     }
 
     /// The body of `outer` (with relief) whose inner wall is offset from
@@ -141,6 +169,7 @@ impl ShellBody {
             apex_point: false,
             placement: DVec3::ZERO,
             overlap: WhorlOverlap::default(),
+            apex_cut: false,
         };
         body.apex_point = body.loop_is_point(theta_range.0);
         body.cavity =
@@ -226,8 +255,21 @@ impl ShellBody {
 
     /// The centre of the cap at θ: the length-weighted centroid of the
     /// outer loop (`inner` false) or of the inner loop.
+    ///
+    /// Where the spire was cut, the apex cap's centre stands off the cut
+    /// towards the apex by [`APEX_CONE_HEIGHT`] × the loop's width: a flat
+    /// cap on a coiled tube meets the wall at an acute edge on the inside
+    /// of the coil, a sliver a printer cannot build (and the check measures
+    /// as a thin wall); the low cone makes every edge of the cut obtuse.
     pub fn cap_centre(&self, theta: f64, inner: bool) -> DVec3 {
-        self.walls().cap_centre(theta, inner)
+        let centre = self.walls().cap_centre(theta, inner);
+        let t0 = self.theta_range.0;
+        if !self.apex_cut || inner || theta != t0 {
+            return centre;
+        }
+        let step = 1e-3 * (self.theta_range.1 - t0);
+        let towards_apex = (centre - self.loop_centroid(t0 + step)).normalize_or_zero();
+        centre + APEX_CONE_HEIGHT * self.apex_width_mm() * towards_apex
     }
 
     /// The length-weighted centroid of the outer loop at θ.
