@@ -825,6 +825,10 @@ fn force_writes_a_failing_shell_and_says_so() {
             "patella",
             "--tolerance",
             "0.02",
+            // A wall given on the command line is kept (thinner than the
+            // profile's 3 mm), so the shell fails.
+            "--thickness-mm",
+            "1.6",
             "--profile",
             "sandstone-cjp",
             "--force",
@@ -1050,4 +1054,47 @@ fn send_takes_a_builtin_profile_by_name() {
     let resin = run("resin-msla");
     assert_eq!(resin.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&resin.stderr).contains("no [machine] table"));
+}
+
+#[test]
+fn generate_with_a_profile_makes_raup_printable_and_the_written_file_passes() {
+    // Raup's spire ends in a tip far finer than any process prints; with a
+    // profile, generate cuts it and the file passes the check read back
+    // from disk (normals from the mesh, not the analytic ones).
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("raup.stl");
+    let out = bin()
+        .args([
+            "generate",
+            "--preset",
+            "raup",
+            "--profile",
+            "fdm-pla-0.4",
+            "-o",
+        ])
+        .arg(&stl)
+        .output()
+        .unwrap();
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("apex cut at turn"), "{text}");
+    let out = bin()
+        .args(["check", "--profile", "fdm-pla-0.4", "--json"])
+        .arg(&stl)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stdout_of(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["thickness"]["min_mm"].as_f64().unwrap() >= 0.8, "{v}");
+
+    // --keep-apex keeps the tip, and the check refuses it.
+    let kept = dir.path().join("kept.stl");
+    let out = bin()
+        .args(["generate", "--preset", "raup", "--profile", "fdm-pla-0.4"])
+        .args(["--keep-apex", "-o"])
+        .arg(&kept)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stdout_of(&out));
+    assert!(!kept.exists());
 }
