@@ -19,8 +19,9 @@ bin=target/release/shellprint
 out=target/ci-gcoder
 mkdir -p "$out"
 "$bin" generate --preset "$preset" -o "$out/$preset.stl" --overwrite
-# --force: the preset's sharp apex is thinner than the profile's minimum wall
-# (the check reports it); the slicer prints what fits there.
+# The STL `generate` writes without a profile keeps the full spire, whose
+# tip is finer than the profile's minimum wall: --force slices it anyway
+# (the slicer prints what fits there).
 "$bin" slice "$out/$preset.stl" --profile fdm-pla-0.4 --force -o "$out/$preset.gcode" --overwrite
 "$venv/bin/python" scripts/check_gcode.py "$out/$preset.gcode" "$out/$preset.stl" \
     --layer-height 0.2 --perimeters 2 --top 5 --bottom 4 --infill 0.15 \

@@ -59,7 +59,7 @@ pub fn run(args: PrintArgs) -> Result<ExitCode> {
     if let Some(p) = &args.settings.preview {
         output_path(p, &["png"], "--preview", args.overwrite)?;
     }
-    let (mesh, label, solid) = input_mesh(&args.shell)?;
+    let (mesh, label, solid) = input_mesh(&args.shell, &profile)?;
     let Some(up) = check_first(&mesh, solid.as_ref(), &label, &profile, &args.settings)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };

@@ -133,14 +133,16 @@ pub fn mesh_file(shell: &ShellArgs) -> Option<&Path> {
 /// (the mesh `generate` would write for the same arguments).
 pub fn input_mesh(
     shell: &ShellArgs,
+    profile: &Profile,
 ) -> Result<(Mesh, String, Option<shellprint::mesh::build::Solid>)> {
     if let Some(f) = mesh_file(shell) {
         let mesh = shellprint::mesh::io::read::load_mesh(f)?;
         return Ok((mesh, f.display().to_string(), None));
     }
     // The body's default tessellation (the spec's chord tolerance, coarsened
-    // as needed to stay within the triangle budget), as `generate` writes it.
-    let spec = shell.spec()?;
+    // as needed to stay within the triangle budget), made for the profile,
+    // as `generate --profile` writes it.
+    let (spec, notes) = shell.spec_for(profile)?;
     let what = match (&shell.preset, &shell.spec) {
         (Some(p), _) => format!("preset {p}"),
         (None, Some(p)) => p.display().to_string(),
@@ -148,6 +150,12 @@ pub fn input_mesh(
     };
     let label = shellprint::prepare::label(&spec, &what);
     let solid = shellprint::prepare::build(&spec)?;
+    for note in notes
+        .iter()
+        .chain(shellprint::prepare::apex_note(&spec, &solid).as_ref())
+    {
+        outln!("{note}");
+    }
     Ok((solid.mesh.clone(), label, Some(solid)))
 }
 
@@ -261,7 +269,7 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
     if args.shell.spec.as_deref() == Some(args.output.as_path()) {
         bail!(bad("--output", "would overwrite the input"));
     }
-    let (mesh, label, solid) = input_mesh(&args.shell)?;
+    let (mesh, label, solid) = input_mesh(&args.shell, &profile)?;
     let Some(up) = check_first(&mesh, solid.as_ref(), &label, &profile, &args.settings)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
