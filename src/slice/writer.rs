@@ -162,7 +162,15 @@ impl<'a> Writer<'a> {
         if self.retracted || self.s.retract_length_mm <= 0.0 {
             return;
         }
-        let e = self.e_word(-self.s.retract_length_mm);
+        self.filament_only(-self.s.retract_length_mm);
+        self.retracted = true;
+        self.retractions += 1;
+    }
+
+    /// Moves the filament alone by `length_mm` (negative: back) at the
+    /// retraction speed, and times it.
+    fn filament_only(&mut self, length_mm: f64) {
+        let e = self.e_word(length_mm);
         let f = self.feed(self.s.retract_speed_mm_s);
         self.push(Command::Move(Move {
             e: Some(e),
@@ -173,29 +181,15 @@ impl<'a> Writer<'a> {
             self.pos,
             self.s.retract_speed_mm_s,
             self.s.accel_mm_s2,
-            -self.s.retract_length_mm,
+            length_mm,
         );
-        self.retracted = true;
-        self.retractions += 1;
     }
 
     fn unretract(&mut self) {
         if !self.retracted {
             return;
         }
-        let e = self.e_word(self.s.retract_length_mm);
-        let f = self.feed(self.s.retract_speed_mm_s);
-        self.push(Command::Move(Move {
-            e: Some(e),
-            f,
-            ..Move::G1
-        }));
-        self.block(
-            self.pos,
-            self.s.retract_speed_mm_s,
-            self.s.accel_mm_s2,
-            self.s.retract_length_mm,
-        );
+        self.filament_only(self.s.retract_length_mm);
         self.retracted = false;
     }
 
