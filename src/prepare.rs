@@ -21,6 +21,11 @@ pub const FIX_MAX_WALLS: f64 = 2.0;
 /// measures thinner than that at its rim, where the rays leave it slantwise.
 pub const APEX_WIDTH_WALLS: f64 = 1.5;
 
+/// `fit_to_profile` blunts spines so their tips are at least this many
+/// times the profile's minimum wall across (as the apex, for the same
+/// reason).
+pub const SPINE_TIP_WALLS: f64 = APEX_WIDTH_WALLS;
+
 /// What [`fit_to_profile`] may change.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ProfileFit {
@@ -42,17 +47,26 @@ pub fn fit_to_profile(
 ) -> Result<(ShellSpec, Vec<String>)> {
     let mut notes = Vec::new();
     let min_wall = profile.min_wall_mm;
+    // The mesh may lie up to one chord tolerance inside each wall surface:
+    // a wall of exactly the minimum would measure a hair under it.
+    let wall = min_wall + 2.0 * spec.mesh.chord_tol_mm;
     if !fit.wall_given && spec.wall.thickness_mm < min_wall {
         notes.push(format!(
-            "wall {} mm raised to {}'s minimum of {min_wall} mm",
+            "wall {} mm raised to {wall:.2} mm: {}'s minimum of {min_wall} mm and twice the chord tolerance the mesh may lose",
             spec.wall.thickness_mm, profile.name
         ));
-        spec.wall.thickness_mm = min_wall;
+        spec.wall.thickness_mm = wall;
     }
     if !fit.keep_apex {
         let width = APEX_WIDTH_WALLS * min_wall;
         if spec.wall.apex_min_width_mm.is_none_or(|w| w < width) {
             spec.wall.apex_min_width_mm = Some(width);
+        }
+    }
+    if let Some(relief) = spec.relief.as_mut() {
+        let radius = 0.5 * SPINE_TIP_WALLS * min_wall;
+        if relief.min_tip_radius_mm.is_none_or(|r| r < radius) {
+            relief.min_tip_radius_mm = Some(radius);
         }
     }
     spec.validate()?;
@@ -61,7 +75,7 @@ pub fn fit_to_profile(
 
 /// A line saying where the spire was cut, if it was.
 pub fn apex_note(spec: &ShellSpec, solid: &Solid) -> Option<String> {
-    let full = spec.surfaces().ok()?.outer.theta_range().0;
+    let full = spec.theta_range().ok()?.0;
     let (cut, _) = solid.body.theta_range();
     (cut > full).then(|| {
         format!(

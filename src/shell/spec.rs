@@ -2,12 +2,17 @@
 //! field by field, and turned into analytic surfaces in millimetres.
 
 use crate::error::{Error, Result};
+use crate::pattern::SurfacePattern;
 use crate::shell::models::aperture::SplineAperture;
 use crate::shell::models::cortie::{Cortie, CortieAngles};
 use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed};
 use crate::shell::models::nodules::{Nodules, TorusRidges};
 use crate::shell::models::raup::Raup;
 use crate::shell::models::torus::ModifiedTorus;
+use crate::shell::relief::combine::{ScaledHeight, Sum};
+use crate::shell::relief::fold::{FoldLimit, fold_limit};
+use crate::shell::relief::pattern::pattern_grid;
+use crate::shell::relief::spec::{ApertureAxis, ReliefSpec};
 use crate::shell::relief::{Displaced, Grown, HeightSource};
 use crate::shell::surface::{Scaled, Surface, outward_sign};
 use crate::tolerances::DEFAULT_CHORD_TOL_MM;
@@ -42,6 +47,9 @@ pub struct ShellSpec {
     /// The colour pattern the shell lays down as it grows (a `[pattern]`
     /// table, or `preset = "NAME"` with overrides).
     pub pattern: Option<crate::pattern::PatternSpec>,
+    /// What raises the outer wall: ribs, varices, spines, a pattern (a
+    /// `[relief]` table).
+    pub relief: Option<ReliefSpec>,
 }
 
 fn default_size_mm() -> f64 {
@@ -247,7 +255,16 @@ pub struct ShellSurfaces {
     pub outer: Box<dyn Surface>,
     /// The same shell without relief: the inner wall is offset from it.
     pub base: Box<dyn Surface>,
+    /// The shell's own `[pattern]` when its relief grew it (so colour can
+    /// lie on exactly the field that raised the wall).
+    pub pattern: Option<Arc<SurfacePattern>>,
+    /// What was changed on the way, e.g. relief lowered so it does not fold.
+    pub notes: Vec<String>,
 }
+
+/// Rounds of the size ↔ relief fixed point: relief is in mm, the scale is
+/// chosen so the relieved shell is `size_mm` long.
+const RELIEF_SIZE_ROUNDS: usize = 3;
 
 impl ShellSpec {
     /// Parses TOML; `file` names the source in error messages.
@@ -335,7 +352,15 @@ impl ShellSpec {
         if let Some(p) = &self.pattern {
             p.validate()?;
         }
+        if let Some(r) = &self.relief {
+            r.validate(self.size_mm, self.pattern.is_some())?;
+        }
         Ok(())
+    }
+
+    /// The θ range of the shell (radians), without building its surfaces.
+    pub fn theta_range(&self) -> Result<(f64, f64)> {
+        Ok(self.model_surface()?.theta_range())
     }
 
     /// The analytic surfaces, scaled so the longest side of the outer wall
@@ -343,44 +368,146 @@ impl ShellSpec {
     pub fn surfaces(&self) -> Result<ShellSurfaces> {
         let model: Arc<dyn Surface> = Arc::from(self.model_surface()?);
         let outward = outward_sign(model.as_ref());
-        // Displacing along unit normals commutes with scaling: the outer
-        // wall in model units has the extent the scale is chosen from.
-        let extent = model_extent(self.outer_surface(model.clone(), 1.0, outward).as_ref());
-        if !(extent.is_finite() && extent > 0.0) {
-            return Err(Error::spec(
-                "model",
-                "the surface has no extent (every point coincides or is not finite)",
-            ));
+        let size_of = |relief: Option<Box<dyn HeightSource>>| -> Result<f64> {
+            // Displacing along unit normals commutes with scaling: the outer
+            // wall in model units has the extent the scale is chosen from.
+            let extent = model_extent(
+                self.outer_surface(model.clone(), 1.0, outward, relief)
+                    .as_ref(),
+            );
+            if !(extent.is_finite() && extent > 0.0) {
+                return Err(Error::spec(
+                    "model",
+                    "the surface has no extent (every point coincides or is not finite)",
+                ));
+            }
+            Ok(self.size_mm / extent)
+        };
+        let mut scale = size_of(None)?;
+        let (pattern, grid) = self.relief_pattern(model.as_ref())?;
+        let axis = self.aperture_axis(model.as_ref());
+        let mut limit = FoldLimit {
+            scale: 1.0,
+            at: (0.0, 0.0),
+        };
+        if let Some(relief) = &self.relief {
+            for _ in 0..RELIEF_SIZE_ROUNDS {
+                let built = relief.build(model.clone(), 1.0 / scale, axis, grid.clone())?;
+                limit = fold_limit(
+                    model.as_ref(),
+                    built.height.as_ref(),
+                    outward,
+                    &built.fold_samples,
+                );
+                let lowered: Box<dyn HeightSource> =
+                    Box::new(ScaledHeight(built.height, limit.scale));
+                scale = size_of(Some(lowered))?;
+            }
         }
-        let scale = self.size_mm / extent;
         let base: Arc<dyn Surface> = Arc::new(Scaled {
             inner: model,
             factor: scale,
         });
+        let mut notes = Vec::new();
+        let relief = match &self.relief {
+            None => None,
+            Some(r) => {
+                let built = r.build(base.clone(), 1.0, axis, grid)?;
+                if built.blunted > 0 {
+                    notes.push(format!(
+                        "{} of {} spines blunted so their tips are at least {:.2} mm round",
+                        built.blunted,
+                        built.spine_count,
+                        r.min_tip_radius_mm.unwrap_or(0.0)
+                    ));
+                }
+                if limit.scale < 1.0 {
+                    notes.push(format!(
+                        "relief lowered to {:.0} % of its height: more would fold the outer wall where it curves tighter than the relief is high (near s = {:.2}, turn {:.2})",
+                        100.0 * limit.scale,
+                        limit.at.0,
+                        limit.at.1 / TAU
+                    ));
+                }
+                Some(Box::new(ScaledHeight(built.height, limit.scale)) as Box<dyn HeightSource>)
+            }
+        };
         Ok(ShellSurfaces {
-            outer: self.outer_surface(base.clone(), scale, outward),
+            outer: self.outer_surface(base.clone(), scale, outward, relief),
             base: Box::new(base),
+            pattern,
+            notes,
         })
     }
 
-    /// `base` with the spec's relief, `scale_mm` millimetres per model unit.
+    /// How the surface's s maps onto positions along the aperture: s is the
+    /// polar angle of the built-in curves; a custom curve's parameter range
+    /// spans 360°.
+    fn aperture_axis(&self, base: &dyn Surface) -> ApertureAxis {
+        let (s0, s1) = base.s_range();
+        ApertureAxis {
+            sigma_per_s: if self.aperture.is_some() {
+                TAU / (s1 - s0)
+            } else {
+                1.0
+            },
+            closed: base.s_closed(),
+        }
+    }
+
+    /// The pattern a `[relief.pattern]` raises, grown on the model surface,
+    /// and its shaped grid; the pattern is returned when it is the shell's
+    /// own, for the colour writers.
+    #[allow(clippy::type_complexity)]
+    fn relief_pattern(
+        &self,
+        model: &dyn Surface,
+    ) -> Result<(
+        Option<Arc<SurfacePattern>>,
+        Option<Arc<crate::shell::relief::grid::GridField>>,
+    )> {
+        let Some(relief) = &self.relief else {
+            return Ok((None, None));
+        };
+        let (Some(p), Some(shaping)) = (&relief.pattern, relief.shaping()) else {
+            return Ok((None, None));
+        };
+        let own = p.preset.is_none();
+        let spec = match &p.preset {
+            Some(name) => crate::pattern::preset(name)?,
+            None => self
+                .pattern
+                .clone()
+                .ok_or_else(|| Error::spec("relief.pattern", "the shell has no [pattern]"))?,
+        };
+        let sp = Arc::new(SurfacePattern::new(&spec, model)?);
+        let grid = Arc::new(pattern_grid(&sp, model, shaping)?);
+        Ok((own.then_some(sp), Some(grid)))
+    }
+
+    /// `base` displaced by the model's own relief (nodules, ridges; in model
+    /// units, `scale_mm` millimetres each) plus `relief` (already in the
+    /// units of `base`).
     fn outer_surface(
         &self,
         base: Arc<dyn Surface>,
         scale_mm: f64,
         outward: f64,
+        relief: Option<Box<dyn HeightSource>>,
     ) -> Box<dyn Surface> {
-        match self.relief_shape(base.as_ref()) {
-            None => Box::new(base),
-            Some(shape) => {
-                let height: Box<dyn HeightSource> = Box::new(Grown {
-                    shape,
-                    scale_mm,
-                    growth: base.clone(),
-                });
-                Box::new(Displaced::new(base, height, outward))
-            }
-        }
+        let model_relief = self.relief_shape(base.as_ref()).map(|shape| {
+            Box::new(Grown {
+                shape,
+                scale_mm,
+                growth: base.clone(),
+            }) as Box<dyn HeightSource>
+        });
+        let height: Box<dyn HeightSource> = match (model_relief, relief) {
+            (None, None) => return Box::new(base),
+            (Some(h), None) | (None, Some(h)) => h,
+            (Some(a), Some(b)) => Box::new(Sum(vec![a, b])),
+        };
+        Box::new(Displaced::new(base, height, outward))
     }
 
     /// The relief in model units, as it would be at θ = 0 (it grows with

@@ -122,7 +122,11 @@ pub fn colour(
         return Ok(None);
     };
     let surfaces = shell.surfaces()?;
-    let sp = SurfacePattern::new(pspec, surfaces.base.as_ref())?;
+    // A shell raised by its own pattern is coloured by the very same field.
+    let sp = match surfaces.pattern {
+        Some(own) if shell.pattern.as_ref() == Some(pspec) => own.as_ref().clone(),
+        _ => SurfacePattern::new(pspec, surfaces.base.as_ref())?,
+    };
     let opts = ColourOptions::DEFAULT
         .with_filaments(filaments)
         .with_max_texture_px(max_texture_px);

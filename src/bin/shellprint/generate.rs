@@ -181,6 +181,7 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
     for note in fit_notes
         .iter()
         .chain(prepare::apex_note(&spec, &solid).as_ref())
+        .chain(solid.body.notes())
     {
         outln!("{note}");
     }

@@ -153,6 +153,7 @@ pub fn input_mesh(
     for note in notes
         .iter()
         .chain(shellprint::prepare::apex_note(&spec, &solid).as_ref())
+        .chain(solid.body.notes())
     {
         outln!("{note}");
     }

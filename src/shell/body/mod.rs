@@ -90,6 +90,8 @@ pub struct ShellBody {
     /// The spire was cut (`wall.apex_min_width_mm`): the apex cap is a low
     /// cone rather than flat.
     apex_cut: bool,
+    /// What building the surfaces changed (relief lowered or blunted).
+    notes: Vec<String>,
 }
 
 impl std::fmt::Debug for ShellBody {
@@ -131,7 +133,14 @@ impl ShellBody {
         };
         let mut body = ShellBody::new(outer, base, spec.wall.thickness_mm, spec.wall.inner_turns)?;
         body.apex_cut = apex.is_some();
+        body.notes = surfaces.notes;
         Ok(body)
+    }
+
+    /// What building the surfaces changed, one line each (relief lowered
+    /// so it does not fold, spines blunted to print).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// The width of the outer loop at the apex (its narrowest extent,
@@ -170,6 +179,7 @@ impl ShellBody {
             placement: DVec3::ZERO,
             overlap: WhorlOverlap::default(),
             apex_cut: false,
+            notes: Vec::new(),
         };
         body.apex_point = body.loop_is_point(theta_range.0);
         body.cavity =

@@ -34,7 +34,7 @@ pub struct Nodules {
 
 /// A sum of Gaussians e^−(2(x − kT)/w)² over the images k that reach x
 /// (just one when `period` is None), with its first two derivatives in x.
-fn gaussian_train(x: f64, width: f64, period: Option<f64>) -> (f64, f64, f64) {
+pub(crate) fn gaussian_train(x: f64, width: f64, period: Option<f64>) -> (f64, f64, f64) {
     let (offset, reach, step) = match period {
         Some(t) => {
             let reach = (GAUSSIAN_REACH_WIDTHS * width / t).ceil() as i64 + 1;

@@ -9,9 +9,25 @@
 //! normal's derivatives, hence the base's exact second derivatives). Its
 //! second derivatives would need the base's third: they come from central
 //! differences of the exact first derivatives ([`jet_by_differences`]).
+//!
+//! The sources: Cortie's nodules and Williams' ridges (`models::nodules`),
+//! and the `[relief]` table of a spec ([`spec`]): ribs and varices
+//! ([`ribs`]), spines ([`spines`]), a pattern grown on the shell made
+//! smooth ([`grid`], [`pattern`]), their sums and products ([`combine`]),
+//! lowered where they would fold the surface ([`fold`]).
 
 use crate::shell::surface::{Growth, Surface, SurfaceJet, SurfacePoint, jet_by_differences};
 use glam::DVec3;
+
+pub mod combine;
+pub mod fold;
+pub mod grid;
+pub mod pattern;
+pub mod ribs;
+pub mod spec;
+pub mod spines;
+
+pub use spec::ReliefSpec;
 
 /// A height and its partial derivatives up to second order in s and θ.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -131,17 +147,24 @@ impl<S: Surface, H: HeightSource> Displaced<S, H> {
     /// The base's outward unit normal n̂ and its derivatives ∂n̂/∂s, ∂n̂/∂θ
     /// at a jet of the base; zero where the base is degenerate (a point).
     pub fn unit_normal_derivatives(&self, jet: &SurfaceJet) -> [DVec3; 3] {
-        let (big_n, n_s, n_t) = jet.normal_raw_derivatives();
-        let len = big_n.length();
-        if !len.is_finite() || len <= f64::MIN_POSITIVE {
-            return [DVec3::ZERO; 3];
-        }
-        let n = big_n / len;
-        // d(N/|N|) = (dN − n (n·dN)) / |N|.
-        let unit_derivative = |d: DVec3| (d - n * n.dot(d)) / len;
-        let k = self.outward;
-        [k * n, k * unit_derivative(n_s), k * unit_derivative(n_t)]
+        unit_normal_derivatives(jet, self.outward)
     }
+}
+
+/// The outward unit normal n̂ (`outward` = ±1 turns ∂s × ∂θ outward) and
+/// its derivatives ∂n̂/∂s, ∂n̂/∂θ at a jet; zero where the surface is
+/// degenerate (a point).
+pub fn unit_normal_derivatives(jet: &SurfaceJet, outward: f64) -> [DVec3; 3] {
+    let (big_n, n_s, n_t) = jet.normal_raw_derivatives();
+    let len = big_n.length();
+    if !len.is_finite() || len <= f64::MIN_POSITIVE {
+        return [DVec3::ZERO; 3];
+    }
+    let n = big_n / len;
+    // d(N/|N|) = (dN − n (n·dN)) / |N|.
+    let unit_derivative = |d: DVec3| (d - n * n.dot(d)) / len;
+    let k = if outward < 0.0 { -1.0 } else { 1.0 };
+    [k * n, k * unit_derivative(n_s), k * unit_derivative(n_t)]
 }
 
 impl<S: Surface, H: HeightSource> Surface for Displaced<S, H> {

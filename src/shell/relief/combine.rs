@@ -1,0 +1,136 @@
+//! Sums, products and scalings of height sources, and growth with the shell
+//! for heights given at the lip.
+
+use crate::shell::relief::{HeightJet, HeightSource};
+use crate::shell::surface::{Growth, Surface};
+use std::sync::Arc;
+
+impl std::ops::Add for HeightJet {
+    type Output = HeightJet;
+    fn add(self, o: HeightJet) -> HeightJet {
+        HeightJet {
+            h: self.h + o.h,
+            ds: self.ds + o.ds,
+            dtheta: self.dtheta + o.dtheta,
+            dss: self.dss + o.dss,
+            dstheta: self.dstheta + o.dstheta,
+            dthetatheta: self.dthetatheta + o.dthetatheta,
+        }
+    }
+}
+
+impl HeightJet {
+    /// The product of two heights (Leibniz rule).
+    pub fn times(self, o: HeightJet) -> HeightJet {
+        HeightJet {
+            h: self.h * o.h,
+            ds: self.ds * o.h + self.h * o.ds,
+            dtheta: self.dtheta * o.h + self.h * o.dtheta,
+            dss: self.dss * o.h + 2.0 * self.ds * o.ds + self.h * o.dss,
+            dstheta: self.dstheta * o.h
+                + self.ds * o.dtheta
+                + self.dtheta * o.ds
+                + self.h * o.dstheta,
+            dthetatheta: self.dthetatheta * o.h
+                + 2.0 * self.dtheta * o.dtheta
+                + self.h * o.dthetatheta,
+        }
+    }
+}
+
+/// The sum of several height sources.
+pub struct Sum(pub Vec<Box<dyn HeightSource>>);
+
+impl HeightSource for Sum {
+    fn height(&self, s: f64, theta: f64) -> HeightJet {
+        self.0
+            .iter()
+            .fold(HeightJet::default(), |acc, h| acc + h.height(s, theta))
+    }
+}
+
+/// The product of two height sources.
+pub struct Product<A, B>(pub A, pub B);
+
+impl<A: HeightSource, B: HeightSource> HeightSource for Product<A, B> {
+    fn height(&self, s: f64, theta: f64) -> HeightJet {
+        self.0.height(s, theta).times(self.1.height(s, theta))
+    }
+}
+
+/// A height source times a constant.
+pub struct ScaledHeight<H>(pub H, pub f64);
+
+impl<H: HeightSource> HeightSource for ScaledHeight<H> {
+    fn height(&self, s: f64, theta: f64) -> HeightJet {
+        self.0.height(s, theta).scaled(self.1)
+    }
+}
+
+impl<H: HeightSource + ?Sized> HeightSource for Arc<H> {
+    fn height(&self, s: f64, theta: f64) -> HeightJet {
+        (**self).height(s, theta)
+    }
+}
+
+/// A height given at the lip that grows with the shell: h(s, θ) ·
+/// g(θ)/g(θ_lip), g the surface's growth factor, so relief keeps its
+/// proportions on every whorl.
+pub struct LipGrown<H> {
+    pub inner: H,
+    pub surface: Arc<dyn Surface>,
+    /// 1 / g(θ_lip).
+    pub inv_lip_growth: f64,
+}
+
+impl<H: HeightSource> LipGrown<H> {
+    pub fn new(inner: H, surface: Arc<dyn Surface>) -> LipGrown<H> {
+        let lip = surface.growth(surface.theta_range().1).factor;
+        LipGrown {
+            inner,
+            surface,
+            inv_lip_growth: 1.0 / lip,
+        }
+    }
+}
+
+impl<H: HeightSource> HeightSource for LipGrown<H> {
+    fn height(&self, s: f64, theta: f64) -> HeightJet {
+        let g: Growth = self.surface.growth(theta);
+        self.inner
+            .height(s, theta)
+            .times_growth(g)
+            .scaled(self.inv_lip_growth)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Poly;
+    impl HeightSource for Poly {
+        // h = s²θ + 3θ
+        fn height(&self, s: f64, t: f64) -> HeightJet {
+            HeightJet {
+                h: s * s * t + 3.0 * t,
+                ds: 2.0 * s * t,
+                dtheta: s * s + 3.0,
+                dss: 2.0 * t,
+                dstheta: 2.0 * s,
+                dthetatheta: 0.0,
+            }
+        }
+    }
+
+    #[test]
+    fn the_product_of_a_source_with_itself_is_its_square() {
+        // h² = (s²θ + 3θ)²; ∂²/∂s∂θ of it at (s, θ) = (1, 2): 2(2sθ)(s² + 3)
+        // + 2h·2s = 2·4·4 + 2·8·2 = 64.
+        let sq = Product(Poly, Poly).height(1.0, 2.0);
+        assert_eq!(sq.h, 64.0);
+        assert_eq!(sq.dstheta, 64.0);
+        // ∂²/∂s²: 2(2sθ)² + 2h·2θ = 2·16 + 2·8·4 = 96.
+        assert_eq!(sq.dss, 96.0);
+    }
+}
