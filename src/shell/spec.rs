@@ -9,7 +9,7 @@ use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed}
 use crate::shell::models::nodules::{Nodules, TorusRidges};
 use crate::shell::models::raup::Raup;
 use crate::shell::models::torus::ModifiedTorus;
-use crate::shell::relief::combine::{ScaledHeight, Sum};
+use crate::shell::relief::combine::{Product, ScaledHeight, Sum, ThetaFade};
 use crate::shell::relief::fold::{FoldLimit, fold_limit};
 use crate::shell::relief::pattern::pattern_grid;
 use crate::shell::relief::spec::{ApertureAxis, ReliefSpec};
@@ -265,6 +265,10 @@ pub struct ShellSurfaces {
 /// Rounds of the size ↔ relief fixed point: relief is in mm, the scale is
 /// chosen so the relieved shell is `size_mm` long.
 const RELIEF_SIZE_ROUNDS: usize = 3;
+/// Relief fades out over this much θ before the lip …
+const RELIEF_LIP_FADE: f64 = std::f64::consts::PI / 10.0;
+/// … and over this much after the apex cut (the caps cut the shell across).
+const RELIEF_APEX_FADE: f64 = std::f64::consts::PI;
 
 impl ShellSpec {
     /// Parses TOML; `file` names the source in error messages.
@@ -413,6 +417,18 @@ impl ShellSpec {
             None => None,
             Some(r) => {
                 let built = r.build(base.clone(), 1.0, axis, grid)?;
+                let (t0, t1) = base.theta_range();
+                let cut = self
+                    .wall
+                    .apex_min_width_mm
+                    .and_then(|w| {
+                        crate::shell::body::apex::first_theta_with_width(base.as_ref(), w)
+                    })
+                    .filter(|&c| c > t0);
+                let fade = ThetaFade {
+                    start: cut.map(|c| (c, RELIEF_APEX_FADE)),
+                    end: Some((t1, RELIEF_LIP_FADE.min(0.5 * (t1 - t0)))),
+                };
                 if built.blunted > 0 {
                     notes.push(format!(
                         "{} of {} spines blunted so their tips are at least {:.2} mm round",
@@ -429,7 +445,8 @@ impl ShellSpec {
                         limit.at.1 / TAU
                     ));
                 }
-                Some(Box::new(ScaledHeight(built.height, limit.scale)) as Box<dyn HeightSource>)
+                let lowered = ScaledHeight(built.height, limit.scale);
+                Some(Box::new(Product(lowered, fade)) as Box<dyn HeightSource>)
             }
         };
         Ok(ShellSurfaces {

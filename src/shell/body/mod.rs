@@ -33,7 +33,7 @@
 //! Points of the body are in model millimetres; add [`ShellBody::placement`]
 //! for the printed position (lowest point on z = 0, centred in x and y).
 
-mod apex;
+pub(crate) mod apex;
 mod fit;
 mod section;
 

@@ -73,6 +73,56 @@ impl<H: HeightSource + ?Sized> HeightSource for Arc<H> {
     }
 }
 
+/// C² smoothstep 6x⁵ − 15x⁴ + 10x³ on [0, 1] (0 below, 1 above) and its
+/// first two derivatives.
+fn smoothstep(x: f64) -> (f64, f64, f64) {
+    if x <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    if x >= 1.0 {
+        return (1.0, 0.0, 0.0);
+    }
+    let (x2, x3) = (x * x, x * x * x);
+    (
+        x3 * (10.0 - 15.0 * x + 6.0 * x2),
+        30.0 * x2 * (1.0 - x) * (1.0 - x),
+        60.0 * x * (1.0 - x) * (1.0 - 2.0 * x),
+    )
+}
+
+/// A factor that rises from 0 to 1 over `[start, start + rise]` and falls
+/// back to 0 over `[end − fall, end]` in θ (C²): relief fades out where a
+/// cap cuts the shell across, so no rib or cord meets the cap slantwise
+/// and leaves a wedge thinner than the wall.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThetaFade {
+    pub start: Option<(f64, f64)>,
+    pub end: Option<(f64, f64)>,
+}
+
+impl HeightSource for ThetaFade {
+    fn height(&self, _s: f64, theta: f64) -> HeightJet {
+        let (mut f, mut d, mut dd) = (1.0, 0.0, 0.0);
+        let mut times = |(g, dg, ddg): (f64, f64, f64)| {
+            (f, d, dd) = (f * g, d * g + f * dg, dd * g + 2.0 * d * dg + f * ddg);
+        };
+        if let Some((a, len)) = self.start {
+            let (g, dg, ddg) = smoothstep((theta - a) / len);
+            times((g, dg / len, ddg / (len * len)));
+        }
+        if let Some((b, len)) = self.end {
+            let (g, dg, ddg) = smoothstep((b - theta) / len);
+            times((g, -dg / len, ddg / (len * len)));
+        }
+        HeightJet {
+            h: f,
+            dtheta: d,
+            dthetatheta: dd,
+            ..HeightJet::default()
+        }
+    }
+}
+
 /// A height given at the lip that grows with the shell: h(s, θ) ·
 /// g(θ)/g(θ_lip), g the surface's growth factor, so relief keeps its
 /// proportions on every whorl.
@@ -120,6 +170,29 @@ mod tests {
                 dstheta: 2.0 * s,
                 dthetatheta: 0.0,
             }
+        }
+    }
+
+    #[test]
+    fn the_fade_is_zero_at_the_ends_one_between_and_smooth() {
+        let fade = ThetaFade {
+            start: Some((1.0, 0.5)),
+            end: Some((4.0, 0.25)),
+        };
+        assert_eq!(fade.height(0.0, 1.0).h, 0.0);
+        assert_eq!(fade.height(0.0, 4.0).h, 0.0);
+        assert_eq!(fade.height(0.0, 2.5).h, 1.0);
+        let e = 1e-6;
+        for t in [1.2, 1.4, 3.8, 3.9] {
+            let h = fade.height(0.0, t);
+            let fd = (fade.height(0.0, t + e).h - fade.height(0.0, t - e).h) / (2.0 * e);
+            let fdd = (fade.height(0.0, t + e).dtheta - fade.height(0.0, t - e).dtheta) / (2.0 * e);
+            assert!((h.dtheta - fd).abs() < 1e-6, "{t}: {} vs {fd}", h.dtheta);
+            assert!(
+                (h.dthetatheta - fdd).abs() < 1e-4,
+                "{t}: {} vs {fdd}",
+                h.dthetatheta
+            );
         }
     }
 

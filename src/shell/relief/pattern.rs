@@ -86,12 +86,15 @@ pub fn pattern_grid(
             grid.push(shape(v));
         }
     }
+    // On a closed aperture the spline wraps even when the pattern's cells
+    // do not (zero-flux ends): its last and first cells are then blended
+    // over a cell or two rather than torn apart at the seam.
     Ok(GridField::new(
         grid,
         cols,
         surface.s_range(),
         (t0, t1),
-        surface.s_closed() && wrap,
+        surface.s_closed(),
     ))
 }
 
