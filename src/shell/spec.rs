@@ -265,10 +265,6 @@ pub struct ShellSurfaces {
 /// Rounds of the size ↔ relief fixed point: relief is in mm, the scale is
 /// chosen so the relieved shell is `size_mm` long.
 const RELIEF_SIZE_ROUNDS: usize = 3;
-/// Relief fades out over this much θ before the lip …
-const RELIEF_LIP_FADE: f64 = std::f64::consts::PI / 10.0;
-/// … and over this much after the apex cut (the caps cut the shell across).
-const RELIEF_APEX_FADE: f64 = std::f64::consts::PI;
 
 impl ShellSpec {
     /// Parses TOML; `file` names the source in error messages.
@@ -425,9 +421,11 @@ impl ShellSpec {
                         crate::shell::body::apex::first_theta_with_width(base.as_ref(), w)
                     })
                     .filter(|&c| c > t0);
+                let fade_over =
+                    |deg: f64| (deg > 0.0).then(|| deg.to_radians().min(0.5 * (t1 - t0)));
                 let fade = ThetaFade {
-                    start: cut.map(|c| (c, RELIEF_APEX_FADE)),
-                    end: Some((t1, RELIEF_LIP_FADE.min(0.5 * (t1 - t0)))),
+                    start: cut.zip(fade_over(r.apex_fade_deg)),
+                    end: fade_over(r.lip_fade_deg).map(|len| (t1, len)),
                 };
                 if built.blunted > 0 {
                     notes.push(format!(

@@ -45,6 +45,21 @@ pub struct ReliefSpec {
     /// are at least this round, mm: a process that prints walls of w mm
     /// needs w/2. `generate --profile` sets it; absent: as asked.
     pub min_tip_radius_mm: Option<f64>,
+    /// The relief fades out over this much growth before the lip, degrees
+    /// (0: it runs into the lip), so no rib or cord meets the lip slantwise
+    /// and leaves a wedge thinner than the wall …
+    #[serde(default = "d_lip_fade")]
+    pub lip_fade_deg: f64,
+    /// … and fades in over this much after the spire's cut, when it is cut.
+    #[serde(default = "d_apex_fade")]
+    pub apex_fade_deg: f64,
+}
+
+fn d_lip_fade() -> f64 {
+    18.0
+}
+fn d_apex_fade() -> f64 {
+    180.0
 }
 
 fn yes() -> bool {
@@ -182,6 +197,8 @@ impl ReliefSpec {
     pub fn validate(&self, size_mm: f64, shell_pattern: bool) -> Result<()> {
         let tall = size_mm / 4.0;
         check("relief.offset_mm", self.offset_mm, 0.0, tall)?;
+        check("relief.lip_fade_deg", self.lip_fade_deg, 0.0, 3600.0)?;
+        check("relief.apex_fade_deg", self.apex_fade_deg, 0.0, 3600.0)?;
         if let Some(r) = self.min_tip_radius_mm {
             check("relief.min_tip_radius_mm", r, 0.0, tall)?;
         }
