@@ -2,11 +2,9 @@
 //! (wrap them in `relief::Grown` to grow with the shell and be in mm):
 //! Cortie's nodules and the ridges of Williams' wentletrap.
 
+use crate::shell::relief::gaussian::gaussian_train;
 use crate::shell::relief::{HeightJet, HeightSource};
 use std::f64::consts::TAU;
-
-/// Gaussians reach this many widths before they are cut (e^−36 there).
-const GAUSSIAN_REACH_WIDTHS: f64 = 3.0;
 
 /// Cortie's nodules: bumps L·exp(−(2(σ − P)/W1)²)·exp(−(2 f(θ)/W2)²)
 /// repeating `count` times per turn, where σ is the position along the
@@ -30,28 +28,6 @@ pub struct Nodules {
     /// (summed over its images one turn of σ apart), so the surface has no
     /// seam where s wraps.
     pub s_period: Option<f64>,
-}
-
-/// A sum of Gaussians e^−(2(x − kT)/w)² over the images k that reach x
-/// (just one when `period` is None), with its first two derivatives in x.
-pub(crate) fn gaussian_train(x: f64, width: f64, period: Option<f64>) -> (f64, f64, f64) {
-    let (offset, reach, step) = match period {
-        Some(t) => {
-            let reach = (GAUSSIAN_REACH_WIDTHS * width / t).ceil() as i64 + 1;
-            (t * (x / t).round(), reach, t)
-        }
-        None => (0.0, 0, 0.0),
-    };
-    let k2 = 2.0 / width;
-    let (mut g, mut dg, mut ddg) = (0.0, 0.0, 0.0);
-    for k in -reach..=reach {
-        let arg = k2 * (x - offset + k as f64 * step);
-        let e = (-arg * arg).exp();
-        g += e;
-        dg += e * (-2.0 * arg) * k2;
-        ddg += e * (4.0 * arg * arg - 2.0) * k2 * k2;
-    }
-    (g, dg, ddg)
 }
 
 impl HeightSource for Nodules {

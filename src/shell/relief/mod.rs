@@ -21,13 +21,12 @@ use glam::DVec3;
 
 pub mod combine;
 pub mod fold;
+pub mod gaussian;
 pub mod grid;
 pub mod pattern;
 pub mod ribs;
 pub mod spec;
 pub mod spines;
-
-pub use spec::ReliefSpec;
 
 /// A height and its partial derivatives up to second order in s and θ.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -6,7 +6,7 @@
 //! profile on every k-th rib, as a function of φ/k with k² times the power
 //! so that it is as narrow as a rib.
 
-use crate::shell::models::nodules::gaussian_train;
+use crate::shell::relief::gaussian::gaussian_train;
 use crate::shell::relief::{HeightJet, HeightSource};
 
 /// ((1 + cos x)/2)^p and its first two derivatives in x.
