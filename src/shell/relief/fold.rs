@@ -1,7 +1,7 @@
 //! How much relief a surface takes before it folds.
 //!
-//! Displacing p by h·n̂ gives tangents p_s + h n̂_s + h_s n̂ and p_θ + h n̂_θ
-//! + h_θ n̂. The components along n̂ only tilt the new normal; the
+//! Displacing p by h·n̂ gives tangents p_s + h n̂_s + h_s n̂ and
+//! p_θ + h n̂_θ + h_θ n̂. The components along n̂ only tilt the new normal; the
 //! displaced surface turns inside out exactly where the tangential part
 //! (p_s + λh n̂_s) × (p_θ + λh n̂_θ) · n̂ changes sign — where the height
 //! passes the radius of curvature on the side the normal converges
@@ -63,7 +63,7 @@ pub fn fold_limit(
             let jet = base.eval2(s, t);
             let [n, n_s, n_t] = unit_normal_derivatives(&jet, outward);
             let a = jet.ds.cross(jet.dtheta).dot(n);
-            if !(a.abs() > 1e-300) {
+            if a.is_nan() || a.abs() <= 1e-300 {
                 return (f64::INFINITY, (s, t));
             }
             // Orient so the undisplaced area is positive.
