@@ -264,7 +264,7 @@ pub struct ShellSurfaces {
 
 /// Rounds of the size ↔ relief fixed point: relief is in mm, the scale is
 /// chosen so the relieved shell is `size_mm` long.
-const RELIEF_SIZE_ROUNDS: usize = 3;
+const RELIEF_SIZE_ROUNDS: usize = 2;
 
 impl ShellSpec {
     /// Parses TOML; `file` names the source in error messages.
@@ -625,21 +625,30 @@ fn turns(t: [f64; 2]) -> (f64, f64) {
     (t[0] * TAU, t[1] * TAU)
 }
 
-/// Longest side of the bounding box of a grid of surface points.
+/// Longest side of the bounding box of a grid of surface points (rows in
+/// parallel: with relief a point costs several times a bare one).
 fn model_extent(surface: &dyn Surface) -> f64 {
+    use rayon::prelude::*;
     let (s0, s1) = surface.s_range();
     let (t0, t1) = surface.theta_range();
     let (ns, nt) = (96, 2048);
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for i in 0..=nt {
-        let t = t0 + (t1 - t0) * i as f64 / nt as f64;
-        for j in 0..=ns {
-            let p = surface.point(s0 + (s1 - s0) * j as f64 / ns as f64, t);
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
-    }
+    let (lo, hi) = (0..=nt)
+        .into_par_iter()
+        .map(|i| {
+            let t = t0 + (t1 - t0) * i as f64 / nt as f64;
+            let mut lo = DVec3::splat(f64::INFINITY);
+            let mut hi = DVec3::splat(f64::NEG_INFINITY);
+            for j in 0..=ns {
+                let p = surface.point(s0 + (s1 - s0) * j as f64 / ns as f64, t);
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            (lo, hi)
+        })
+        .reduce(
+            || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
     (hi - lo).max_element()
 }
 

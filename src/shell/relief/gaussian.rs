@@ -17,6 +17,10 @@ pub fn gaussian_train(x: f64, width: f64, period: Option<f64>) -> (f64, f64, f64
     let (mut g, mut dg, mut ddg) = (0.0, 0.0, 0.0);
     for k in -reach..=reach {
         let arg = k2 * (x - offset + k as f64 * step);
+        // Past the reach the image adds under e^−36: not worth an exp.
+        if arg.abs() > 2.0 * GAUSSIAN_REACH_WIDTHS {
+            continue;
+        }
         let e = (-arg * arg).exp();
         g += e;
         dg += e * (-2.0 * arg) * k2;

@@ -9,11 +9,16 @@
 use crate::shell::relief::gaussian::gaussian_train;
 use crate::shell::relief::{HeightJet, HeightSource};
 
+/// Below this the crest's value and slopes are under 1e−16 of its height.
+const NEGLIGIBLE_LN: f64 = -37.0;
+
 /// ((1 + cos x)/2)^p and its first two derivatives in x.
 pub(crate) fn crest(x: f64, p: f64) -> (f64, f64, f64) {
     let (sn, cs) = x.sin_cos();
     let c = 0.5 * (1.0 + cs);
-    if c <= 0.0 {
+    // c^p with p ≥ 1 is negligible once p·ln c is; narrow ribs spend most
+    // of the turn there, so skip the pow (c > 0 also keeps c^(p−2) finite).
+    if c <= 0.0 || p * c.ln() < NEGLIGIBLE_LN {
         return (0.0, 0.0, 0.0);
     }
     let (dc, ddc) = (-0.5 * sn, -0.5 * cs);
@@ -103,9 +108,33 @@ impl Ribs {
     }
 }
 
+thread_local! {
+    /// The last (ribs, θ) → along(θ) of this thread: the mesher evaluates a
+    /// whole row at one θ, and the rib train depends on θ alone. Keyed by
+    /// the ribs' own values, so another train never reads it.
+    static LAST_ALONG: std::cell::Cell<Option<(Ribs, f64, (f64, f64, f64))>> =
+        const { std::cell::Cell::new(None) };
+}
+
+impl Ribs {
+    fn along_cached(&self, theta: f64) -> (f64, f64, f64) {
+        LAST_ALONG.with(|last| {
+            if let Some((ribs, t, v)) = last.get()
+                && ribs == *self
+                && t.to_bits() == theta.to_bits()
+            {
+                return v;
+            }
+            let v = self.along(theta);
+            last.set(Some((*self, theta, v)));
+            v
+        })
+    }
+}
+
 impl HeightSource for Ribs {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
-        let (h, dh, ddh) = self.along(theta);
+        let (h, dh, ddh) = self.along_cached(theta);
         let (w, dw, ddw) = self.window.map_or((1.0, 0.0, 0.0), |win| win.eval(s));
         HeightJet {
             h: h * w,
