@@ -182,17 +182,8 @@ mod tests {
         assert_eq!(fade.height(0.0, 1.0).h, 0.0);
         assert_eq!(fade.height(0.0, 4.0).h, 0.0);
         assert_eq!(fade.height(0.0, 2.5).h, 1.0);
-        let e = 1e-6;
         for t in [1.2, 1.4, 3.8, 3.9] {
-            let h = fade.height(0.0, t);
-            let fd = (fade.height(0.0, t + e).h - fade.height(0.0, t - e).h) / (2.0 * e);
-            let fdd = (fade.height(0.0, t + e).dtheta - fade.height(0.0, t - e).dtheta) / (2.0 * e);
-            assert!((h.dtheta - fd).abs() < 1e-6, "{t}: {} vs {fd}", h.dtheta);
-            assert!(
-                (h.dthetatheta - fdd).abs() < 1e-4,
-                "{t}: {} vs {fdd}",
-                h.dthetatheta
-            );
+            crate::shell::relief::assert_jet_matches_differences(&fade, 0.0, t, 1e-6, 1e-4);
         }
     }
 

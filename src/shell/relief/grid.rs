@@ -196,23 +196,8 @@ mod tests {
             .map(|k| ((k * 37 % 11) as f64 * 0.3).sin())
             .collect();
         let g = GridField::new(values, 7, (-1.0, 2.0), (0.0, 5.0), true);
-        let e = 1e-5;
-        for &(s, t) in &[(0.1, 1.3), (1.7, 3.9), (-0.8, 0.6)] {
-            let h = g.height(s, t);
-            let ds = (g.height(s + e, t).h - g.height(s - e, t).h) / (2.0 * e);
-            let dt = (g.height(s, t + e).h - g.height(s, t - e).h) / (2.0 * e);
-            let dss = (g.height(s + e, t).ds - g.height(s - e, t).ds) / (2.0 * e);
-            let dst = (g.height(s, t + e).ds - g.height(s, t - e).ds) / (2.0 * e);
-            let dtt = (g.height(s, t + e).dtheta - g.height(s, t - e).dtheta) / (2.0 * e);
-            for (a, b) in [
-                (h.ds, ds),
-                (h.dtheta, dt),
-                (h.dss, dss),
-                (h.dstheta, dst),
-                (h.dthetatheta, dtt),
-            ] {
-                assert!((a - b).abs() < 1e-6 * (1.0 + b.abs()), "{a} vs {b}");
-            }
+        for (s, t) in [(0.1, 1.3), (1.7, 3.9), (-0.8, 0.6)] {
+            crate::shell::relief::assert_jet_matches_differences(&g, s, t, 1e-5, 1e-6);
         }
     }
 }

@@ -198,3 +198,33 @@ impl<S: Surface, H: HeightSource> Surface for Displaced<S, H> {
         self.base.growth(theta)
     }
 }
+
+/// Test support: asserts that a height source's exact derivatives at
+/// (s, θ) agree with central differences (step `e`) of its own lower ones,
+/// to `rel` relative.
+#[cfg(test)]
+pub(crate) fn assert_jet_matches_differences(
+    src: &dyn HeightSource,
+    s: f64,
+    t: f64,
+    e: f64,
+    rel: f64,
+) {
+    let h = src.height(s, t);
+    let d = |f: &dyn Fn(HeightJet) -> f64, ds: f64, dt: f64| {
+        (f(src.height(s + ds, t + dt)) - f(src.height(s - ds, t - dt))) / (2.0 * e)
+    };
+    let pairs = [
+        ("ds", h.ds, d(&|j| j.h, e, 0.0)),
+        ("dtheta", h.dtheta, d(&|j| j.h, 0.0, e)),
+        ("dss", h.dss, d(&|j| j.ds, e, 0.0)),
+        ("dstheta", h.dstheta, d(&|j| j.ds, 0.0, e)),
+        ("dthetatheta", h.dthetatheta, d(&|j| j.dtheta, 0.0, e)),
+    ];
+    for (name, exact, fd) in pairs {
+        assert!(
+            (exact - fd).abs() < rel * (1.0 + fd.abs()),
+            "{name} at ({s}, {t}): {exact} vs {fd} by differences"
+        );
+    }
+}

@@ -172,6 +172,27 @@ mod tests {
     }
 
     #[test]
+    fn banded_ribs_with_varices_have_exact_derivatives() {
+        let ribs = Ribs {
+            per_turn: 9.0,
+            height: 0.7,
+            power: power_for_half_width(0.5),
+            phase: 0.3,
+            varix_every: Some(3),
+            varix_height: 1.9,
+            window: Some(SWindow {
+                position: 0.4,
+                width: 1.5,
+                s_scale: 1.0,
+                period: Some(std::f64::consts::TAU),
+            }),
+        };
+        for (s, t) in [(0.2, 0.31), (2.9, 1.0), (-2.5, 0.33), (3.1, 2.4)] {
+            crate::shell::relief::assert_jet_matches_differences(&ribs, s, t, 1e-6, 1e-5);
+        }
+    }
+
+    #[test]
     fn varices_stand_on_every_kth_rib_at_their_own_height() {
         let ribs = Ribs {
             per_turn: 12.0,

@@ -185,23 +185,7 @@ mod tests {
             ],
             Some(1.0),
         );
-        let e = 1e-6;
-        let (s, t) = (0.55, 1.05);
-        let h = sp.height(s, t);
-        let ds = (sp.height(s + e, t).h - sp.height(s - e, t).h) / (2.0 * e);
-        let dt = (sp.height(s, t + e).h - sp.height(s, t - e).h) / (2.0 * e);
-        let dss = (sp.height(s + e, t).ds - sp.height(s - e, t).ds) / (2.0 * e);
-        let dst = (sp.height(s, t + e).ds - sp.height(s, t - e).ds) / (2.0 * e);
-        let dtt = (sp.height(s, t + e).dtheta - sp.height(s, t - e).dtheta) / (2.0 * e);
-        for (a, b) in [
-            (h.ds, ds),
-            (h.dtheta, dt),
-            (h.dss, dss),
-            (h.dstheta, dst),
-            (h.dthetatheta, dtt),
-        ] {
-            assert!((a - b).abs() < 1e-5 * (1.0 + b.abs()), "{a} vs {b}");
-        }
+        crate::shell::relief::assert_jet_matches_differences(&sp, 0.55, 1.05, 1e-6, 1e-5);
     }
 
     #[test]
