@@ -108,11 +108,14 @@ impl Ribs {
     }
 }
 
+/// A rib train, a θ and its `along(θ)`.
+type AlongAt = (Ribs, f64, (f64, f64, f64));
+
 thread_local! {
     /// The last (ribs, θ) → along(θ) of this thread: the mesher evaluates a
     /// whole row at one θ, and the rib train depends on θ alone. Keyed by
     /// the ribs' own values, so another train never reads it.
-    static LAST_ALONG: std::cell::Cell<Option<(Ribs, f64, (f64, f64, f64))>> =
+    static LAST_ALONG: std::cell::Cell<Option<AlongAt>> =
         const { std::cell::Cell::new(None) };
 }
 
