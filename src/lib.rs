@@ -8,6 +8,7 @@ pub mod atomic;
 pub mod check;
 pub mod colour;
 pub mod error;
+pub mod fuzzing;
 pub mod gcode;
 pub mod mesh;
 pub mod pattern;
