@@ -450,7 +450,12 @@ fn typed(o: &Other) -> Option<Command> {
             'S' => (v * 1000.0).round(),
             _ => return None,
         };
-        let exact = ms >= 0.0 && ms.fract() == 0.0 && (w.letter == 'P' || ms / 1000.0 == v);
+        // In range as milliseconds too: `G4 S114105` would print as a P
+        // beyond what the parser reads back (found by fuzzing).
+        let exact = ms >= 0.0
+            && ms <= MAX_ABS_VALUE
+            && ms.fract() == 0.0
+            && (w.letter == 'P' || ms / 1000.0 == v);
         return exact.then_some(Command::Dwell { ms: ms as u64 });
     } else {
         return None;

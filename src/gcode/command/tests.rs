@@ -102,6 +102,10 @@ fn parser_types_what_it_can_and_keeps_the_rest() {
     assert_eq!(canon("M106 P1 S0"), "M106 P1 S0");
     assert_eq!(canon("G28 X0 Y0"), "G28 X Y");
     assert_eq!(canon("G4 S1.5"), "G4 P1500");
+    // A dwell in seconds whose milliseconds pass the value limit keeps its
+    // own words rather than print a P the parser would refuse.
+    let long = canon("G4 S114105");
+    assert!(parse(&long).is_ok(), "{long}");
     assert_eq!(canon("G92 E0"), "G92 E0");
     assert_eq!(p(";LAYER:2").layer_marker(), Some(Some(2)));
     assert_eq!(p("; LAYER_CHANGE").layer_marker(), Some(None));
