@@ -18,11 +18,10 @@ bin=target/release/shellprint
 [ -x "$bin" ] || cargo build --release
 out=target/ci-gcoder
 mkdir -p "$out"
-"$bin" generate --preset "$preset" -o "$out/$preset.stl" --overwrite
-# The STL `generate` writes without a profile keeps the full spire, whose
-# tip is finer than the profile's minimum wall: --force slices it anyway
-# (the slicer prints what fits there).
-"$bin" slice "$out/$preset.stl" --profile fdm-pla-0.4 --force -o "$out/$preset.gcode" --overwrite
+# Made for the profile (wall, apex cut), so the STL passes its check and is
+# sliced as a user would slice it.
+"$bin" generate --preset "$preset" --profile fdm-pla-0.4 -o "$out/$preset.stl" --overwrite
+"$bin" slice "$out/$preset.stl" --profile fdm-pla-0.4 -o "$out/$preset.gcode" --overwrite
 "$venv/bin/python" scripts/check_gcode.py "$out/$preset.gcode" "$out/$preset.stl" \
     --layer-height 0.2 --perimeters 2 --top 5 --bottom 4 --infill 0.15 \
     --width 0.45 --first-width 0.5 --bed 250 210 210

@@ -452,8 +452,7 @@ fn typed(o: &Other) -> Option<Command> {
         };
         // In range as milliseconds too: `G4 S114105` would print as a P
         // beyond what the parser reads back (found by fuzzing).
-        let exact = ms >= 0.0
-            && ms <= MAX_ABS_VALUE
+        let exact = (0.0..=MAX_ABS_VALUE).contains(&ms)
             && ms.fract() == 0.0
             && (w.letter == 'P' || ms / 1000.0 == v);
         return exact.then_some(Command::Dwell { ms: ms as u64 });
