@@ -142,12 +142,6 @@ impl<S: Surface, H: HeightSource> Displaced<S, H> {
     pub fn height_source(&self) -> &H {
         &self.height
     }
-
-    /// The base's outward unit normal n̂ and its derivatives ∂n̂/∂s, ∂n̂/∂θ
-    /// at a jet of the base; zero where the base is degenerate (a point).
-    pub fn unit_normal_derivatives(&self, jet: &SurfaceJet) -> [DVec3; 3] {
-        unit_normal_derivatives(jet, self.outward)
-    }
 }
 
 /// The outward unit normal n̂ (`outward` = ±1 turns ∂s × ∂θ outward) and
@@ -170,7 +164,7 @@ impl<S: Surface, H: HeightSource> Surface for Displaced<S, H> {
     fn eval(&self, s: f64, theta: f64) -> SurfacePoint {
         let jet = self.base.eval2(s, theta);
         let h = self.height.height(s, theta);
-        let [n, n_s, n_t] = self.unit_normal_derivatives(&jet);
+        let [n, n_s, n_t] = unit_normal_derivatives(&jet, self.outward);
         SurfacePoint {
             p: jet.p + h.h * n,
             ds: jet.ds + h.ds * n + h.h * n_s,

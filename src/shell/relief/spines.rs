@@ -103,10 +103,6 @@ impl Spines {
         }
     }
 
-    pub fn spines(&self) -> &[Spine] {
-        &self.spines
-    }
-
     fn ds(&self, s: f64, centre: f64) -> f64 {
         let d = s - centre;
         match self.s_period {
