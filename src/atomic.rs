@@ -12,15 +12,6 @@ pub fn write_atomic<F>(path: &Path, write: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
 {
-    write_atomic_seekable(path, |out| write(out))
-}
-
-/// [`write_atomic`] for formats that seek back to patch what they wrote
-/// (zip archives): the writer is buffered and seekable.
-pub fn write_atomic_seekable<F>(path: &Path, write: F) -> Result<()>
-where
-    F: FnOnce(&mut BufWriter<&std::fs::File>) -> std::io::Result<()>,
-{
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

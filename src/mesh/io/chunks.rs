@@ -1,7 +1,8 @@
 //! Formatting millions of records in parallel into one ordered stream:
-//! chunks are formatted by the thread pool a window at a time on one
-//! thread while the caller's thread writes (compresses) the window before,
-//! so formatting and compression overlap and memory stays bounded.
+//! chunks are formatted (and, for zip parts, compressed: `deflate.rs`) by
+//! the thread pool a window at a time on one thread while the caller's
+//! thread writes the window before, so encoding and writing overlap and
+//! memory stays bounded.
 
 use rayon::prelude::*;
 use std::io::{self, Write};
@@ -17,39 +18,50 @@ where
     W: Write + ?Sized,
     F: Fn(Range<usize>, &mut Vec<u8>) + Sync,
 {
+    encode_chunks(
+        n,
+        |r| {
+            let mut buf = Vec::new();
+            format(r, &mut buf);
+            buf
+        },
+        |buf| out.write_all(&buf),
+    )
+}
+
+/// The ranges of records `0..n`, a chunk each, encoded on the thread pool
+/// (`encode`: format, and compress if the sink wants it) and handed to
+/// `put` in order on the caller's thread.
+pub fn encode_chunks<E, F, P>(n: usize, encode: F, mut put: P) -> io::Result<()>
+where
+    E: Send,
+    F: Fn(Range<usize>) -> E + Sync,
+    P: FnMut(E) -> io::Result<()>,
+{
     let chunks = n.div_ceil(CHUNK_RECORDS);
     if chunks <= 1 {
-        let mut buf = Vec::new();
-        format(0..n, &mut buf);
-        return out.write_all(&buf);
+        return put(encode(0..n));
     }
     let window = 2 * rayon::current_num_threads().max(1);
-    let format = &format;
+    let encode = &encode;
     std::thread::scope(|scope| {
-        // One window in the channel, one being formatted: bounded memory.
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Vec<u8>>>(1);
+        // One window in the channel, one being encoded: bounded memory.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<E>>(1);
         scope.spawn(move || {
             for first in (0..chunks).step_by(window) {
-                let bufs: Vec<Vec<u8>> = (first..(first + window).min(chunks))
+                let encoded: Vec<E> = (first..(first + window).min(chunks))
                     .into_par_iter()
-                    .map(|c| {
-                        let mut buf = Vec::new();
-                        format(
-                            c * CHUNK_RECORDS..((c + 1) * CHUNK_RECORDS).min(n),
-                            &mut buf,
-                        );
-                        buf
-                    })
+                    .map(|c| encode(c * CHUNK_RECORDS..((c + 1) * CHUNK_RECORDS).min(n)))
                     .collect();
-                // The writer stopped (an error): stop formatting.
-                if tx.send(bufs).is_err() {
+                // The writer stopped (an error): stop encoding.
+                if tx.send(encoded).is_err() {
                     return;
                 }
             }
         });
-        for bufs in rx {
-            for buf in bufs {
-                out.write_all(&buf)?;
+        for encoded in rx {
+            for e in encoded {
+                put(e)?;
             }
         }
         Ok(())

@@ -4,6 +4,7 @@
 //! over `io::Write` (3MF: `Write + Seek`); files are written atomically.
 
 mod chunks;
+mod deflate;
 pub mod obj;
 pub mod paint_code;
 pub mod ply;

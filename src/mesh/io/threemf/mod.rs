@@ -7,16 +7,19 @@
 mod model;
 mod options;
 
-use crate::atomic::write_atomic_seekable;
+use crate::atomic::write_atomic;
 use crate::error::Result;
 use crate::mesh::Mesh;
+use crate::mesh::io::deflate::ParallelDeflate;
 use crate::render;
+use flate2::Compression;
+use flate2::write::DeflateEncoder;
 use model::{Properties, write_model};
 pub use options::{Colour3mf, ColourMode, Paint3mf, ThreeMfOptions, today_utc};
-use std::io::{self, Seek, Write};
+use rawzip::time::UtcDateTime;
+use rawzip::{CompressionMethod, DataDescriptorOutput, ZipArchiveWriter};
+use std::io::{self, Write};
 use std::path::Path;
-use zip::write::SimpleFileOptions;
-use zip::{CompressionMethod, ZipWriter};
 
 pub const MODEL_PART: &str = "3D/3dmodel.model";
 pub use options::TEXTURE_PART;
@@ -34,77 +37,126 @@ const REL_THUMBNAIL: &str =
 /// Deflate level of the model part: the fastest. XML of meshes compresses
 /// about 4:1 even so; higher levels cost several times the time for 30–50%
 /// smaller files.
-pub const MODEL_DEFLATE_LEVEL: i64 = 1;
-/// Zip64 is used when the model part may pass this size (4 GiB − margin).
-const ZIP64_BYTES: u64 = 0xF000_0000;
-/// Upper bounds of one record's XML, bytes (for the zip64 decision).
-const VERTEX_XML_MAX: u64 = 90;
-const TRIANGLE_XML_MAX: u64 = 200;
+pub const MODEL_DEFLATE_LEVEL: u32 = 1;
+/// Deflate level of the small XML and config parts.
+const SMALL_DEFLATE_LEVEL: u32 = 6;
 
 /// Writes `mesh` as 3MF to `path` (temp file + rename).
 pub fn write_3mf(mesh: &Mesh, opts: &ThreeMfOptions<'_>, path: &Path) -> Result<()> {
     crate::mesh::io::check_channels(mesh)?;
-    write_atomic_seekable(path, |w| write_3mf_to(mesh, opts, w).map(|_| ()))
+    write_atomic(path, |w| write_3mf_to(mesh, opts, w).map(|_| ()))
 }
 
-fn zip_err(e: zip::result::ZipError) -> io::Error {
-    match e {
-        zip::result::ZipError::Io(e) => e,
-        other => io::Error::other(other),
+fn zip_err(e: rawzip::Error) -> io::Error {
+    match e.into_kind() {
+        rawzip::ErrorKind::IO(e) => e,
+        other => io::Error::other(format!("{other:?}")),
     }
 }
 
-/// Writes the 3MF package into any seekable writer; returns it.
-pub fn write_3mf_to<W: Write + Seek>(
-    mesh: &Mesh,
-    opts: &ThreeMfOptions<'_>,
-    w: W,
-) -> io::Result<W> {
+/// How a part is stored in the archive.
+#[derive(Clone, Copy)]
+enum Part {
+    /// Deflated at this level.
+    Deflated(u32),
+    /// As is (PNG images are compressed already).
+    Stored,
+}
+
+/// One part of the package: `write` gets the part's uncompressed stream.
+fn put_part<W: Write>(
+    zip: &mut ZipArchiveWriter<W>,
+    name: &str,
+    part: Part,
+    modified: UtcDateTime,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
+    let method = match part {
+        Part::Deflated(_) => CompressionMethod::DEFLATE,
+        Part::Stored => CompressionMethod::STORE,
+    };
+    let (mut entry, config) = zip
+        .new_file(name)
+        .compression_method(method)
+        .last_modified(modified)
+        .start()
+        .map_err(zip_err)?;
+    let descriptor = match part {
+        Part::Deflated(level) => {
+            let mut w = config.wrap(DeflateEncoder::new(&mut entry, Compression::new(level)));
+            write(&mut w)?;
+            let (encoder, descriptor) = w.finish().map_err(zip_err)?;
+            encoder.finish()?;
+            descriptor
+        }
+        Part::Stored => {
+            let mut w = config.wrap(&mut entry);
+            write(&mut w)?;
+            w.finish().map_err(zip_err)?.1
+        }
+    };
+    entry.finish(descriptor).map_err(zip_err)?;
+    Ok(())
+}
+
+/// Writes the 3MF package into any writer; returns it.
+pub fn write_3mf_to<W: Write>(mesh: &Mesh, opts: &ThreeMfOptions<'_>, w: W) -> io::Result<W> {
     let props = Properties::of(mesh, opts.colour.mode());
     let texture = match (&props, opts.colour) {
         (Properties::Texture { .. }, Colour3mf::Texture { image, .. }) => Some(image),
         _ => None,
     };
-    let mut zip = ZipWriter::new(w);
-    let xml = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .compression_level(Some(6));
-    let stored = SimpleFileOptions::default().compression_method(CompressionMethod::Stored);
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs() as i64);
+    let modified = UtcDateTime::from_unix(now);
+    let mut zip = ZipArchiveWriter::new(w);
+    let xml = Part::Deflated(SMALL_DEFLATE_LEVEL);
 
-    zip.start_file("[Content_Types].xml", xml)
-        .map_err(zip_err)?;
-    zip.write_all(content_types(opts).as_bytes())?;
-
-    zip.start_file("_rels/.rels", xml).map_err(zip_err)?;
+    put_part(&mut zip, "[Content_Types].xml", xml, modified, |w| {
+        w.write_all(content_types(opts).as_bytes())
+    })?;
     let mut rels = vec![("rel0", REL_MODEL, format!("/{MODEL_PART}"))];
     if opts.thumbnail.is_some() {
         rels.push(("rel1", REL_THUMBNAIL, format!("/{THUMBNAIL_PART}")));
     }
-    zip.write_all(relationships(&rels).as_bytes())?;
-
+    put_part(&mut zip, "_rels/.rels", xml, modified, |w| {
+        w.write_all(relationships(&rels).as_bytes())
+    })?;
     if texture.is_some() {
-        zip.start_file("3D/_rels/3dmodel.model.rels", xml)
-            .map_err(zip_err)?;
         let rels = [("rel0", REL_TEXTURE, format!("/{TEXTURE_PART}"))];
-        zip.write_all(relationships(&rels).as_bytes())?;
+        put_part(
+            &mut zip,
+            "3D/_rels/3dmodel.model.rels",
+            xml,
+            modified,
+            |w| w.write_all(relationships(&rels).as_bytes()),
+        )?;
     }
 
-    let estimate = VERTEX_XML_MAX * mesh.positions.len() as u64
-        + TRIANGLE_XML_MAX * mesh.triangles.len() as u64;
-    let model = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .compression_level(Some(MODEL_DEFLATE_LEVEL))
-        .large_file(estimate >= ZIP64_BYTES);
-    zip.start_file(MODEL_PART, model).map_err(zip_err)?;
-    write_model(&mut zip, mesh, opts, &props)?;
+    // The model part: millions of records, deflated on every core.
+    let (mut entry, _) = zip
+        .new_file(MODEL_PART)
+        .compression_method(CompressionMethod::DEFLATE)
+        .last_modified(modified)
+        .start()
+        .map_err(zip_err)?;
+    let mut model = ParallelDeflate::new(&mut entry, MODEL_DEFLATE_LEVEL);
+    write_model(&mut model, mesh, opts, &props)?;
+    let (_, crc, len) = model.finish()?;
+    entry
+        .finish(DataDescriptorOutput::new(crc, len))
+        .map_err(zip_err)?;
 
     if let Some(image) = texture {
-        zip.start_file(TEXTURE_PART, stored).map_err(zip_err)?;
-        render::png::encode(&mut zip, image)?;
+        put_part(&mut zip, TEXTURE_PART, Part::Stored, modified, |w| {
+            render::png::encode(w, image)
+        })?;
     }
     if let Some(image) = opts.thumbnail {
-        zip.start_file(THUMBNAIL_PART, stored).map_err(zip_err)?;
-        render::png::encode(&mut zip, image)?;
+        put_part(&mut zip, THUMBNAIL_PART, Part::Stored, modified, |w| {
+            render::png::encode(w, image)
+        })?;
     }
     if let Some(paint) = &opts.paint {
         let hex: Vec<String> = paint
@@ -113,18 +165,20 @@ pub fn write_3mf_to<W: Write + Seek>(
             .map(|&c| crate::mesh::io::text::hex_colour(c))
             .collect();
         if paint.prusa {
-            zip.start_file(PRUSA_CONFIG_PART, xml).map_err(zip_err)?;
             let list = hex.join(";");
-            write!(
-                zip,
-                "; generated by {}\n; extruder_colour = {list}\n; filament_colour = {list}\n",
-                opts.application
-            )?;
+            put_part(&mut zip, PRUSA_CONFIG_PART, xml, modified, |w| {
+                write!(
+                    w,
+                    "; generated by {}\n; extruder_colour = {list}\n; filament_colour = {list}\n",
+                    opts.application
+                )
+            })?;
         }
         if paint.bambu {
-            zip.start_file(BAMBU_CONFIG_PART, xml).map_err(zip_err)?;
             let json = serde_json::json!({ "filament_colour": hex });
-            zip.write_all(json.to_string().as_bytes())?;
+            put_part(&mut zip, BAMBU_CONFIG_PART, xml, modified, |w| {
+                w.write_all(json.to_string().as_bytes())
+            })?;
         }
     }
     zip.finish().map_err(zip_err)

@@ -2,11 +2,11 @@
 //! quick-xml (namespaces, escaped metadata text, resources in the order the
 //! spec requires: property groups before the object that uses them), the
 //! millions of vertices, colours, texture coordinates and triangles as
-//! records formatted in parallel (`mesh::io::chunks`).
+//! records formatted and compressed in parallel (`mesh::io::deflate`).
 
 use super::options::{Colour3mf, ColourMode, TEXTURE_PART, ThreeMfOptions};
 use crate::mesh::Mesh;
-use crate::mesh::io::chunks::write_records;
+use crate::mesh::io::deflate::ParallelDeflate;
 use crate::mesh::io::paint_code;
 use crate::mesh::io::text::{
     COORD_DECIMALS, UV_DECIMALS, hex_colour, push_fixed, push_hex_colour, push_u32,
@@ -83,7 +83,7 @@ fn metadata<W: Write>(w: &mut Writer<W>, name: &str, value: &str) -> io::Result<
 
 /// Writes the whole model part.
 pub(crate) fn write_model<W: Write>(
-    out: &mut W,
+    out: &mut ParallelDeflate<W>,
     mesh: &Mesh,
     opts: &ThreeMfOptions<'_>,
     props: &Properties,
@@ -125,7 +125,7 @@ pub(crate) fn write_model<W: Write>(
                     .with_attributes([("id", ID_PROPERTIES.to_string().as_str())]),
             ))?;
             out.write_all(&w.into_inner())?;
-            write_records(out, palette.len(), |r, buf| {
+            out.write_records(palette.len(), |r, buf| {
                 for &c in &palette[r] {
                     buf.extend_from_slice(b"<m:color color=\"");
                     push_hex_colour(buf, c);
@@ -156,7 +156,7 @@ pub(crate) fn write_model<W: Write>(
                     .with_attributes([("id", gid.as_str()), ("texid", id.as_str())]),
             ))?;
             out.write_all(&w.into_inner())?;
-            write_records(out, coords.len(), |r, buf| {
+            out.write_records(coords.len(), |r, buf| {
                 for &[u, v] in &coords[r] {
                     buf.extend_from_slice(b"<m:tex2coord u=\"");
                     push_fixed(buf, u as f64, UV_DECIMALS);
@@ -187,7 +187,7 @@ pub(crate) fn write_model<W: Write>(
     out.write_all(&w.into_inner())?;
 
     let positions = &mesh.positions;
-    write_records(out, positions.len(), |r, buf| {
+    out.write_records(positions.len(), |r, buf| {
         for p in &positions[r] {
             buf.extend_from_slice(b"<vertex x=\"");
             push_fixed(buf, p.x, COORD_DECIMALS);
@@ -211,7 +211,7 @@ pub(crate) fn write_model<W: Write>(
     let (prusa, bambu) = paint.map_or((false, false), |p| (p.prusa, p.bambu));
     let pid_bytes = pid_text.unwrap_or_default();
     let triangles = &mesh.triangles;
-    write_records(out, triangles.len(), |r, buf| {
+    out.write_records(triangles.len(), |r, buf| {
         for t in r {
             let [a, b, c] = triangles[t];
             buf.extend_from_slice(b"<triangle v1=\"");
