@@ -195,11 +195,7 @@ fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool)
         .map(|k| {
             let s = s0 + h * k as f64;
             rows.iter()
-                .map(|&t| {
-                    let (sa, sb) = ((s - 0.5 * h).max(s0), (s + 0.5 * h).min(s1));
-                    let pss = (surface.eval(sb, t).ds - surface.eval(sa, t).ds) / (sb - sa);
-                    (pss.length() / (8.0 * tol)).sqrt()
-                })
+                .map(|&t| (surface.eval2(s, t).dss.length() / (8.0 * tol)).sqrt())
                 .fold(0.0, f64::max)
         })
         .collect();
@@ -280,31 +276,27 @@ fn row_samples(
             (s[i], (b - a) / steps.max(1) as f64)
         })
         .collect();
-    let (s_lo, s_hi) = surface.s_range();
     let rows_per_radian: Vec<f64> = (0..=n)
         .into_par_iter()
         .map(|k| {
             let t = t0 + h * k as f64;
-            let pts: Vec<_> = cols.iter().map(|&(si, _)| surface.eval(si, t)).collect();
-            let mut perimeter: f64 = pts.windows(2).map(|w| w[0].p.distance(w[1].p)).sum();
-            if let (Some(a), Some(b)) = (pts.first(), pts.last()) {
+            // One jet per column: the point, the speed along θ and the
+            // second derivatives the bend budget needs.
+            let jets: Vec<_> = cols.iter().map(|&(si, _)| surface.eval2(si, t)).collect();
+            let mut perimeter: f64 = jets.windows(2).map(|w| w[0].p.distance(w[1].p)).sum();
+            if let (Some(a), Some(b)) = (jets.first(), jets.last()) {
                 // The wrap (closed) or the chord (open): either way the loop closes.
                 perimeter += a.p.distance(b.p);
             }
-            let speed = pts.iter().map(|q| q.dtheta.length()).sum::<f64>() / pts.len() as f64;
+            let speed = jets.iter().map(|q| q.dtheta.length()).sum::<f64>() / jets.len() as f64;
             let edge = (perimeter / loop_len as f64).max(MIN_EDGE_MM);
-            let dt = 0.25 * h;
-            let (ta, tb) = ((t - dt).max(t0), (t + dt).min(t1));
             let bending = cols
                 .iter()
-                .map(|&(si, ds)| {
-                    let (ea, eb) = (surface.eval(si, ta), surface.eval(si, tb));
-                    let ptt = (eb.dtheta - ea.dtheta).length() / (tb - ta).max(1e-300);
-                    let pst = (eb.ds - ea.ds).length() / (tb - ta).max(1e-300);
-                    let hs = 0.25 * ds.abs().max(1e-12);
-                    let (sa, sb) = ((si - hs).max(s_lo), (si + hs).min(s_hi));
-                    let pss = (surface.eval(sb, t).ds - surface.eval(sa, t).ds).length()
-                        / (sb - sa).max(1e-300);
+                .zip(&jets)
+                .map(|(&(_, ds), jet)| {
+                    let ptt = jet.dthetatheta.length();
+                    let pst = jet.dstheta.length();
+                    let pss = jet.dss.length();
                     // A column already over budget along s gets an eighth of
                     // the budget along θ: a fine step rather than none.
                     let left = (pss * ds * ds - 8.0 * tol).min(-tol);

@@ -572,25 +572,25 @@ impl ShellSpec {
                         sy: c.b,
                         angle: c.phi_deg.to_radians(),
                     }),
-                    None => Box::new(Ellipse {
-                        a: c.a,
-                        b: c.b,
-                        phi: c.phi_deg.to_radians(),
-                        s_range: (c.s_deg[0].to_radians(), c.s_deg[1].to_radians()),
-                    }),
+                    None => Box::new(Ellipse::new(
+                        c.a,
+                        c.b,
+                        c.phi_deg.to_radians(),
+                        (c.s_deg[0].to_radians(), c.s_deg[1].to_radians()),
+                    )),
                 };
-                Box::new(Cortie {
-                    angles: CortieAngles {
+                Box::new(Cortie::new(
+                    CortieAngles {
                         alpha: c.alpha_deg.to_radians(),
                         beta: c.beta_deg.to_radians(),
                         mu: c.mu_deg.to_radians(),
                         omega: c.omega_deg.to_radians(),
                     },
-                    distance: c.distance,
-                    handedness: hand,
-                    theta_range: turns(c.theta_turns),
+                    c.distance,
+                    hand,
+                    turns(c.theta_turns),
                     curve,
-                })
+                ))
             }
             ModelSpec::Raup(r) => {
                 let curve: Box<dyn GeneratingCurve> = match custom {

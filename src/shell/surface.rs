@@ -174,6 +174,9 @@ impl<S: Surface> Surface for Scaled<S> {
     fn eval2(&self, s: f64, theta: f64) -> SurfaceJet {
         self.inner.eval2(s, theta).scaled(self.factor)
     }
+    fn point(&self, s: f64, theta: f64) -> DVec3 {
+        self.inner.point(s, theta) * self.factor
+    }
     fn s_range(&self) -> (f64, f64) {
         self.inner.s_range()
     }

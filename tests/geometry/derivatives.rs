@@ -143,12 +143,7 @@ fn assert_curve_second_derivatives(name: &str, curve: &dyn GeneratingCurve) {
 
 #[test]
 fn generating_curves_have_exact_second_derivatives() {
-    let ellipse = Ellipse {
-        a: 2.1,
-        b: 1.6,
-        phi: 1.4,
-        s_range: (-4.7, 0.35),
-    };
+    let ellipse = Ellipse::new(2.1, 1.6, 1.4, (-4.7, 0.35));
     assert_curve_second_derivatives("ellipse", &ellipse);
     assert_curve_second_derivatives("circle", &Circle);
     let pts = [
@@ -443,18 +438,18 @@ impl GeneratingCurve for Breathing {
 #[test]
 fn models_carry_a_curves_growth_terms_exactly() {
     assert_curve_second_derivatives_in_theta(&Breathing);
-    let cortie = Cortie {
-        angles: CortieAngles {
+    let cortie = Cortie::new(
+        CortieAngles {
             alpha: 1.45,
             beta: 0.2,
             mu: 0.15,
             omega: 0.3,
         },
-        distance: 3.0,
-        handedness: -1.0,
-        theta_range: (-2.0, 9.0),
-        curve: Breathing,
-    };
+        3.0,
+        -1.0,
+        (-2.0, 9.0),
+        Breathing,
+    );
     crate::models::assert_derivatives("cortie, breathing curve", &cortie);
     assert_second_derivatives("cortie, breathing curve", &cortie);
     let raup = Raup {

@@ -21,6 +21,13 @@ pub fn assert_derivatives(name: &str, surface: &dyn Surface) {
             let s = s0 + (s1 - s0) * i as f64 / 12.0;
             let t = t0 + (t1 - t0) * j as f64 / 12.0;
             let e = surface.eval(s, t);
+            // `point` may be its own, cheaper code: it must be eval's point.
+            let p = surface.point(s, t);
+            assert!(
+                (p - e.p).length() <= 1e-12 * e.p.length().max(1.0),
+                "{name} point at ({s}, {t}): {p:?} vs eval {:?}",
+                e.p
+            );
             let ds = (surface.point(s + h, t) - surface.point(s - h, t)) / (2.0 * h);
             let dt = (surface.point(s, t + h) - surface.point(s, t - h)) / (2.0 * h);
             let scale = e.ds.length().max(e.dtheta.length()).max(1e-9);

@@ -29,6 +29,39 @@ pub struct Cortie<C> {
     pub handedness: f64,
     pub theta_range: (f64, f64),
     pub curve: C,
+    /// Functions of the constant angles, computed once: the mesher
+    /// evaluates millions of points, and these made four of the five
+    /// sin/cos pairs of each.
+    fixed: FixedTrig,
+}
+
+/// cot α, sin/cos β, sin/cos μ, sin/cos Ω.
+#[derive(Debug, Clone, Copy)]
+struct FixedTrig {
+    cot: f64,
+    sb: f64,
+    cb: f64,
+    sm: f64,
+    cm: f64,
+    so: f64,
+    co: f64,
+}
+
+impl FixedTrig {
+    fn of(angles: &CortieAngles) -> FixedTrig {
+        let (sb, cb) = angles.beta.sin_cos();
+        let (sm, cm) = angles.mu.sin_cos();
+        let (so, co) = angles.omega.sin_cos();
+        FixedTrig {
+            cot: angles.alpha.cos() / angles.alpha.sin(),
+            sb,
+            cb,
+            sm,
+            cm,
+            so,
+            co,
+        }
+    }
 }
 
 /// The θ-dependent constants of one evaluation.
@@ -46,18 +79,36 @@ struct Frame {
 }
 
 impl<C> Cortie<C> {
+    pub fn new(
+        angles: CortieAngles,
+        distance: f64,
+        handedness: f64,
+        theta_range: (f64, f64),
+        curve: C,
+    ) -> Self {
+        Cortie {
+            angles,
+            distance,
+            handedness,
+            theta_range,
+            curve,
+            fixed: FixedTrig::of(&angles),
+        }
+    }
+
     fn frame(&self, theta: f64) -> Frame {
-        let CortieAngles {
-            alpha,
-            beta,
-            mu,
-            omega,
-        } = self.angles;
-        let cot = alpha.cos() / alpha.sin();
+        let FixedTrig {
+            cot,
+            sb,
+            cb,
+            sm,
+            cm,
+            so,
+            co,
+        } = self.fixed;
         let (st, ct) = theta.sin_cos();
-        let (sto, cto) = (theta + omega).sin_cos();
-        let (sb, cb) = beta.sin_cos();
-        let (sm, cm) = mu.sin_cos();
+        // θ + Ω by the addition formulas.
+        let (sto, cto) = (st * co + ct * so, ct * co - st * so);
         Frame {
             cot,
             e: (theta * cot).exp(),
@@ -125,6 +176,16 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
         let c = self.curve.eval(s, theta);
         first_order(&self.local(&c, &f), &f)
     }
+    /// The position alone (the mesher's stray checks want only that).
+    fn point(&self, s: f64, theta: f64) -> DVec3 {
+        let f = self.frame(theta);
+        let c = self.curve.eval(s, theta);
+        let a = self.distance;
+        let x0 = a * f.sb * f.ct + c.x * f.cto - f.sm * c.y * f.st;
+        let y0 = -a * f.sb * f.st - c.x * f.sto - f.sm * c.y * f.ct;
+        let z0 = -a * f.cb + c.y * f.cm;
+        DVec3::new(self.handedness * x0, y0, z0) * f.e
+    }
     fn eval2(&self, s: f64, theta: f64) -> SurfaceJet {
         let f = self.frame(theta);
         let c = self.curve.eval2(s, theta);
@@ -185,7 +246,6 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
     }
     /// The aperture scales by e^(θ cot α).
     fn growth(&self, theta: f64) -> Growth {
-        let alpha = self.angles.alpha;
-        Growth::exponential(alpha.cos() / alpha.sin(), theta)
+        Growth::exponential(self.fixed.cot, theta)
     }
 }

@@ -67,16 +67,29 @@ pub struct Ellipse {
     pub b: f64,
     pub phi: f64,
     pub s_range: (f64, f64),
+    /// sin φ, cos φ and 1/a², 1/b², computed once (the curve is evaluated
+    /// millions of times).
+    fixed: [f64; 4],
 }
 
 impl Ellipse {
+    pub fn new(a: f64, b: f64, phi: f64, s_range: (f64, f64)) -> Ellipse {
+        let (sp, cp) = phi.sin_cos();
+        Ellipse {
+            a,
+            b,
+            phi,
+            s_range,
+            fixed: [sp, cp, 1.0 / (a * a), 1.0 / (b * b)],
+        }
+    }
+
     /// Polar radius r(s) = (cos²s/a² + sin²s/b²)^(−1/2) and its first two
-    /// derivatives in s.
-    fn radius(&self, s: f64) -> (f64, f64, f64) {
-        let (sn, cs) = s.sin_cos();
-        let (ia2, ib2) = (1.0 / (self.a * self.a), 1.0 / (self.b * self.b));
+    /// derivatives in s, from sin s and cos s.
+    fn radius(&self, sn: f64, cs: f64) -> (f64, f64, f64) {
+        let [_, _, ia2, ib2] = self.fixed;
         let q = cs * cs * ia2 + sn * sn * ib2;
-        let r = q.powf(-0.5);
+        let r = 1.0 / q.sqrt();
         // q' = sin 2s (1/b² − 1/a²), q'' = 2 cos 2s (1/b² − 1/a²).
         let dq = 2.0 * sn * cs * (ib2 - ia2);
         let ddq = 2.0 * (cs * cs - sn * sn) * (ib2 - ia2);
@@ -88,8 +101,12 @@ impl Ellipse {
 
 impl GeneratingCurve for Ellipse {
     fn eval2(&self, s: f64, _theta: f64) -> CurveJet {
-        let (r, dr, ddr) = self.radius(s);
-        let (su, cu) = (s + self.phi).sin_cos();
+        let (sn, cs) = s.sin_cos();
+        let (r, dr, ddr) = self.radius(sn, cs);
+        // sin and cos of s + φ by the addition formulas: one sin/cos pair
+        // per point instead of two.
+        let [sp, cp, _, _] = self.fixed;
+        let (su, cu) = (sn * cp + cs * sp, cs * cp - sn * sp);
         CurveJet {
             x: r * cu,
             y: r * su,
