@@ -203,16 +203,18 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     let nt = grid.theta.len() - 1;
     let inner_rows = start_row.map_or(0, |i0| nt - i0);
     let mut vertices: Vec<RowVertex> = Vec::with_capacity((nt + 1 + inner_rows + 1) * m + 2);
-    for r in &rows {
+    // Rows are consumed as they are copied: the peak memory holds the
+    // vertices once, not twice.
+    let mut inner_loops = Vec::new();
+    for r in rows {
         vertices.extend_from_slice(&r.outer);
+        inner_loops.extend(r.inner);
     }
     let inner_base = vertices.len() as u32;
-    let mut inner_collapse = Vec::new();
-    for r in &rows {
-        if let Some((pts, collapse)) = &r.inner {
-            vertices.extend_from_slice(pts);
-            inner_collapse.push(collapse.clone());
-        }
+    let mut inner_collapse = Vec::with_capacity(inner_loops.len());
+    for (pts, collapse) in inner_loops {
+        vertices.extend_from_slice(&pts);
+        inner_collapse.push(collapse);
     }
     let apex_point = body.apex_point();
     let (t0, t1) = body.theta_range();
@@ -257,6 +259,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
     mesh.attributes.normals = Some(normals);
     mesh.attributes.params = Some(vertices.iter().map(|v| v.param).collect());
+    drop(vertices);
     compact(&mut mesh);
     let volume = mesh.signed_volume();
     if volume.is_nan() || volume <= 0.0 {
