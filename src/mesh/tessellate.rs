@@ -190,12 +190,24 @@ fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool)
     let (s0, s1) = surface.s_range();
     let n = CURVATURE_SAMPLES;
     let h = (s1 - s0) / n as f64;
+    let exact = surface.exact_jet();
     let density: Vec<f64> = (0..=n)
         .into_par_iter()
         .map(|k| {
             let s = s0 + h * k as f64;
             rows.iter()
-                .map(|&t| (surface.eval2(s, t).dss.length() / (8.0 * tol)).sqrt())
+                .map(|&t| {
+                    // ∂²p/∂s²: exact where that is one evaluation, else by
+                    // one difference of ∂p/∂s over the sample spacing (two
+                    // evaluations, not a jet's five).
+                    let pss = if exact {
+                        surface.eval2(s, t).dss
+                    } else {
+                        let (sa, sb) = ((s - 0.5 * h).max(s0), (s + 0.5 * h).min(s1));
+                        (surface.eval(sb, t).ds - surface.eval(sa, t).ds) / (sb - sa)
+                    };
+                    (pss.length() / (8.0 * tol)).sqrt()
+                })
                 .fold(0.0, f64::max)
         })
         .collect();

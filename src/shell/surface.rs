@@ -136,6 +136,14 @@ pub trait Surface: Send + Sync {
         self.eval(s, theta).p
     }
 
+    /// Whether [`Surface::eval2`] is exact and costs about one evaluation;
+    /// false where it is taken by differences (several evaluations), so
+    /// that a caller wanting one second derivative can difference more
+    /// cheaply itself.
+    fn exact_jet(&self) -> bool {
+        true
+    }
+
     fn s_range(&self) -> (f64, f64);
 
     fn theta_range(&self) -> (f64, f64);
@@ -177,6 +185,9 @@ impl<S: Surface> Surface for Scaled<S> {
     fn point(&self, s: f64, theta: f64) -> DVec3 {
         self.inner.point(s, theta) * self.factor
     }
+    fn exact_jet(&self) -> bool {
+        self.inner.exact_jet()
+    }
     fn s_range(&self) -> (f64, f64) {
         self.inner.s_range()
     }
@@ -210,6 +221,9 @@ impl<S: Surface> Surface for FromTheta<S> {
     fn point(&self, s: f64, theta: f64) -> DVec3 {
         self.inner.point(s, theta)
     }
+    fn exact_jet(&self) -> bool {
+        self.inner.exact_jet()
+    }
     fn s_range(&self) -> (f64, f64) {
         self.inner.s_range()
     }
@@ -239,6 +253,9 @@ macro_rules! forward_surface {
             }
             fn point(&self, s: f64, theta: f64) -> DVec3 {
                 (**self).point(s, theta)
+            }
+            fn exact_jet(&self) -> bool {
+                (**self).exact_jet()
             }
             fn s_range(&self) -> (f64, f64) {
                 (**self).s_range()

@@ -176,6 +176,9 @@ impl<S: Surface, H: HeightSource> Surface for Displaced<S, H> {
     fn eval2(&self, s: f64, theta: f64) -> SurfaceJet {
         jet_by_differences(self, s, theta)
     }
+    fn exact_jet(&self) -> bool {
+        false
+    }
     fn s_range(&self) -> (f64, f64) {
         self.base.s_range()
     }
