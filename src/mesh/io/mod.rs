@@ -1,7 +1,7 @@
 //! Mesh files: reading STL and 3MF; writing STL, colour 3MF (per-vertex
 //! colour, texture, multi-material paint), PLY, VRML 2.0 and OBJ. Every
 //! writer reads the one [`Mesh`] with its attribute channels and is generic
-//! over `io::Write` (3MF: `Write + Seek`); files are written atomically.
+//! over `io::Write`; files are written atomically.
 
 mod chunks;
 mod deflate;

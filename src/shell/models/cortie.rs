@@ -22,22 +22,21 @@ pub struct CortieAngles {
 /// z =   [−A cosβ + Y cosμ]·e^(θ cot α)
 /// where (X, Y) = (R cos(s+φ), R sin(s+φ)) is the generating curve.
 pub struct Cortie<C> {
-    pub angles: CortieAngles,
+    /// Functions of the angles, computed once: the mesher evaluates
+    /// millions of points, and these made four of the five sin/cos pairs
+    /// of each.
+    angles: AngleTrig,
     /// A, the distance of the generating curve from the axis.
-    pub distance: f64,
+    distance: f64,
     /// +1 dextral, −1 sinistral (mirrors x).
-    pub handedness: f64,
-    pub theta_range: (f64, f64),
-    pub curve: C,
-    /// Functions of the constant angles, computed once: the mesher
-    /// evaluates millions of points, and these made four of the five
-    /// sin/cos pairs of each.
-    fixed: FixedTrig,
+    handedness: f64,
+    theta_range: (f64, f64),
+    curve: C,
 }
 
 /// cot α, sin/cos β, sin/cos μ, sin/cos Ω.
 #[derive(Debug, Clone, Copy)]
-struct FixedTrig {
+struct AngleTrig {
     cot: f64,
     sb: f64,
     cb: f64,
@@ -47,12 +46,12 @@ struct FixedTrig {
     co: f64,
 }
 
-impl FixedTrig {
-    fn of(angles: &CortieAngles) -> FixedTrig {
+impl AngleTrig {
+    fn of(angles: &CortieAngles) -> AngleTrig {
         let (sb, cb) = angles.beta.sin_cos();
         let (sm, cm) = angles.mu.sin_cos();
         let (so, co) = angles.omega.sin_cos();
-        FixedTrig {
+        AngleTrig {
             cot: angles.alpha.cos() / angles.alpha.sin(),
             sb,
             cb,
@@ -64,18 +63,14 @@ impl FixedTrig {
     }
 }
 
-/// The θ-dependent constants of one evaluation.
+/// The constants of one evaluation: the angles' and θ's.
 struct Frame {
-    cot: f64,
+    k: AngleTrig,
     e: f64,
     st: f64,
     ct: f64,
     sto: f64,
     cto: f64,
-    sb: f64,
-    cb: f64,
-    sm: f64,
-    cm: f64,
 }
 
 impl<C> Cortie<C> {
@@ -87,62 +82,59 @@ impl<C> Cortie<C> {
         curve: C,
     ) -> Self {
         Cortie {
-            angles,
+            angles: AngleTrig::of(&angles),
             distance,
             handedness,
             theta_range,
             curve,
-            fixed: FixedTrig::of(&angles),
         }
     }
 
     fn frame(&self, theta: f64) -> Frame {
-        let FixedTrig {
-            cot,
-            sb,
-            cb,
-            sm,
-            cm,
-            so,
-            co,
-        } = self.fixed;
+        let k = self.angles;
         let (st, ct) = theta.sin_cos();
         // θ + Ω by the addition formulas.
-        let (sto, cto) = (st * co + ct * so, ct * co - st * so);
+        let (sto, cto) = (st * k.co + ct * k.so, ct * k.co - st * k.so);
         Frame {
-            cot,
-            e: (theta * cot).exp(),
+            k,
+            e: (theta * k.cot).exp(),
             st,
             ct,
             sto,
             cto,
-            sb,
-            cb,
-            sm,
-            cm,
         }
     }
 
     /// The bracket P0 of x, y, z (before the growth factor, handedness
-    /// applied) and its first derivatives ∂P0/∂s, ∂P0/∂θ.
-    fn local(&self, c: &CurvePoint, f: &Frame) -> [DVec3; 3] {
+    /// applied) at the curve point (x, y).
+    fn bracket(&self, x: f64, y: f64, f: &Frame) -> DVec3 {
         let Frame {
+            k: AngleTrig { sb, cb, sm, cm, .. },
             st,
             ct,
             sto,
             cto,
-            sb,
-            cb,
-            sm,
-            cm,
+            ..
+        } = *f;
+        let a = self.distance;
+        let x0 = a * sb * ct + x * cto - sm * y * st;
+        let y0 = -a * sb * st - x * sto - sm * y * ct;
+        let z0 = -a * cb + y * cm;
+        DVec3::new(self.handedness * x0, y0, z0)
+    }
+
+    /// The bracket P0 and its first derivatives ∂P0/∂s, ∂P0/∂θ.
+    fn local(&self, c: &CurvePoint, f: &Frame) -> [DVec3; 3] {
+        let Frame {
+            k: AngleTrig { sb, sm, cm, .. },
+            st,
+            ct,
+            sto,
+            cto,
             ..
         } = *f;
         let a = self.distance;
         let d = self.handedness;
-        let x0 = a * sb * ct + c.x * cto - sm * c.y * st;
-        let y0 = -a * sb * st - c.x * sto - sm * c.y * ct;
-        let z0 = -a * cb + c.y * cm;
-
         let x0_s = c.dx_ds * cto - sm * c.dy_ds * st;
         let y0_s = -c.dx_ds * sto - sm * c.dy_ds * ct;
         let z0_s = c.dy_ds * cm;
@@ -153,7 +145,7 @@ impl<C> Cortie<C> {
             -a * sb * ct - c.dx_dtheta * sto - c.x * cto - sm * (c.dy_dtheta * ct - c.y * st);
         let z0_t = c.dy_dtheta * cm;
         [
-            DVec3::new(d * x0, y0, z0),
+            self.bracket(c.x, c.y, f),
             DVec3::new(d * x0_s, y0_s, z0_s),
             DVec3::new(d * x0_t, y0_t, z0_t),
         ]
@@ -166,7 +158,7 @@ fn first_order(local: &[DVec3; 3], f: &Frame) -> SurfacePoint {
     SurfacePoint {
         p: p0 * f.e,
         ds: p0_s * f.e,
-        dtheta: (p0_t + f.cot * p0) * f.e,
+        dtheta: (p0_t + f.k.cot * p0) * f.e,
     }
 }
 
@@ -180,11 +172,7 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
     fn point(&self, s: f64, theta: f64) -> DVec3 {
         let f = self.frame(theta);
         let c = self.curve.eval(s, theta);
-        let a = self.distance;
-        let x0 = a * f.sb * f.ct + c.x * f.cto - f.sm * c.y * f.st;
-        let y0 = -a * f.sb * f.st - c.x * f.sto - f.sm * c.y * f.ct;
-        let z0 = -a * f.cb + c.y * f.cm;
-        DVec3::new(self.handedness * x0, y0, z0) * f.e
+        self.bracket(c.x, c.y, &f) * f.e
     }
     fn eval2(&self, s: f64, theta: f64) -> SurfaceJet {
         let f = self.frame(theta);
@@ -192,16 +180,14 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
         let local = self.local(&c.first(), &f);
         let first = first_order(&local, &f);
         let Frame {
-            cot,
+            k: AngleTrig {
+                cot, sb, sm, cm, ..
+            },
             e,
             st,
             ct,
             sto,
             cto,
-            sb,
-            sm,
-            cm,
-            ..
         } = f;
         let a = self.distance;
         let d = self.handedness;
@@ -246,6 +232,6 @@ impl<C: GeneratingCurve> Surface for Cortie<C> {
     }
     /// The aperture scales by e^(θ cot α).
     fn growth(&self, theta: f64) -> Growth {
-        Growth::exponential(self.fixed.cot, theta)
+        Growth::exponential(self.angles.cot, theta)
     }
 }

@@ -60,34 +60,33 @@ pub trait GeneratingCurve: Send + Sync {
 }
 
 /// Cortie's generating curve: an ellipse with semi-axes `a`, `b` in polar
-/// form, rotated by φ.
+/// form, rotated by φ. It keeps what its evaluation needs (the curve is
+/// evaluated millions of times): sin φ, cos φ, 1/a², 1/b².
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ellipse {
-    pub a: f64,
-    pub b: f64,
-    pub phi: f64,
-    pub s_range: (f64, f64),
-    /// sin φ, cos φ and 1/a², 1/b², computed once (the curve is evaluated
-    /// millions of times).
-    fixed: [f64; 4],
+    sin_phi: f64,
+    cos_phi: f64,
+    inv_a2: f64,
+    inv_b2: f64,
+    s_range: (f64, f64),
 }
 
 impl Ellipse {
     pub fn new(a: f64, b: f64, phi: f64, s_range: (f64, f64)) -> Ellipse {
-        let (sp, cp) = phi.sin_cos();
+        let (sin_phi, cos_phi) = phi.sin_cos();
         Ellipse {
-            a,
-            b,
-            phi,
+            sin_phi,
+            cos_phi,
+            inv_a2: 1.0 / (a * a),
+            inv_b2: 1.0 / (b * b),
             s_range,
-            fixed: [sp, cp, 1.0 / (a * a), 1.0 / (b * b)],
         }
     }
 
     /// Polar radius r(s) = (cos²s/a² + sin²s/b²)^(−1/2) and its first two
     /// derivatives in s, from sin s and cos s.
     fn radius(&self, sn: f64, cs: f64) -> (f64, f64, f64) {
-        let [_, _, ia2, ib2] = self.fixed;
+        let (ia2, ib2) = (self.inv_a2, self.inv_b2);
         let q = cs * cs * ia2 + sn * sn * ib2;
         let r = 1.0 / q.sqrt();
         // q' = sin 2s (1/b² − 1/a²), q'' = 2 cos 2s (1/b² − 1/a²).
@@ -105,7 +104,7 @@ impl GeneratingCurve for Ellipse {
         let (r, dr, ddr) = self.radius(sn, cs);
         // sin and cos of s + φ by the addition formulas: one sin/cos pair
         // per point instead of two.
-        let [sp, cp, _, _] = self.fixed;
+        let (sp, cp) = (self.sin_phi, self.cos_phi);
         let (su, cu) = (sn * cp + cs * sp, cs * cp - sn * sp);
         CurveJet {
             x: r * cu,

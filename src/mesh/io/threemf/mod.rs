@@ -106,10 +106,7 @@ pub fn write_3mf_to<W: Write>(mesh: &Mesh, opts: &ThreeMfOptions<'_>, w: W) -> i
         (Properties::Texture { .. }, Colour3mf::Texture { image, .. }) => Some(image),
         _ => None,
     };
-    let now = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs() as i64);
-    let modified = UtcDateTime::from_unix(now);
+    let modified = UtcDateTime::from_unix(options::unix_now_secs());
     let mut zip = ZipArchiveWriter::new(w);
     let xml = Part::Deflated(SMALL_DEFLATE_LEVEL);
 

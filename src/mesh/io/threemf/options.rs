@@ -80,10 +80,14 @@ impl<'a> ThreeMfOptions<'a> {
 
 /// Today's date (UTC) as YYYY-MM-DD.
 pub fn today_utc() -> String {
-    let secs = std::time::SystemTime::now()
+    civil_date(unix_now_secs().div_euclid(86_400))
+}
+
+/// Seconds since 1970-01-01 UTC (0 if the clock is before it).
+pub(crate) fn unix_now_secs() -> i64 {
+    std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    civil_date((secs / 86_400) as i64)
+        .map_or(0, |d| d.as_secs() as i64)
 }
 
 /// The proleptic Gregorian date of a day count since 1970-01-01.
