@@ -146,6 +146,126 @@ fn a_tessellated_spherical_shell_slices_to_exact_annuli() {
     }
 }
 
+// ----- contours on the exact surface ------------------------------------------
+
+/// Half a ring torus: centre circle of radius `big_r` about the z axis,
+/// circular section of radius `r` in the meridional plane, θ from 0 to π.
+struct HalfRing {
+    big_r: f64,
+    r: f64,
+}
+
+impl shellprint::shell::surface::Surface for HalfRing {
+    fn eval(&self, s: f64, theta: f64) -> shellprint::shell::surface::SurfacePoint {
+        let (st, ct) = theta.sin_cos();
+        let (ss, cs) = s.sin_cos();
+        let w = self.big_r + self.r * cs;
+        shellprint::shell::surface::SurfacePoint {
+            p: DVec3::new(w * ct, w * st, self.r * ss),
+            ds: DVec3::new(-self.r * ss * ct, -self.r * ss * st, self.r * cs),
+            dtheta: DVec3::new(-w * st, w * ct, 0.0),
+        }
+    }
+    fn eval2(&self, s: f64, theta: f64) -> shellprint::shell::surface::SurfaceJet {
+        shellprint::shell::surface::jet_by_differences(self, s, theta)
+    }
+    fn s_range(&self) -> (f64, f64) {
+        (0.0, TAU)
+    }
+    fn theta_range(&self) -> (f64, f64) {
+        (0.0, PI)
+    }
+    fn s_closed(&self) -> bool {
+        true
+    }
+}
+
+/// A hollow half ring meshed coarsely (0.05 mm chords), sliced, its
+/// contours moved onto the exact surface: every layer's area is the closed
+/// form, every point lies on one of the exact surfaces (torus, cavity
+/// torus, the flat ends) within the contour tolerance, while the mesh's
+/// own cut is more than five times further off.
+#[test]
+fn contours_of_a_hollow_ring_lie_on_the_exact_surface() {
+    use shellprint::mesh::build::mesh_body;
+    use shellprint::mesh::tessellate::TessellationOptions;
+    use shellprint::shell::body::ShellBody;
+    use shellprint::slice::contours::slice_mesh_crossings;
+    use shellprint::slice::exact::{CONTOUR_TOLERANCE_MM, ExactSections, ExactStats};
+    use std::sync::Arc;
+
+    let (big_r, r, t) = (20.0, 5.0, 1.5);
+    let ring: Arc<dyn shellprint::shell::surface::Surface> = Arc::new(HalfRing { big_r, r });
+    let body = ShellBody::new(ring.clone(), ring, t, None).unwrap();
+    let theta_c = body.cavity().expect("a cavity").theta_start;
+    let opts = TessellationOptions::DEFAULT.with_tolerance(0.05);
+    let solid = mesh_body(&body, &opts).unwrap();
+    let c = body.placement();
+    let params = solid.mesh.attributes.params.as_deref().unwrap();
+    let sections = ExactSections::new(
+        &body,
+        params,
+        glam::DQuat::IDENTITY,
+        DVec3::ZERO,
+        CONTOUR_TOLERANCE_MM,
+    );
+    let hs: Vec<f64> = (0..23).map(|k| -4.4 + 0.4 * k as f64).collect();
+    let zs: Vec<f64> = hs.iter().map(|h| h + c.z).collect();
+    let (layers, _) = slice_mesh_crossings(&solid.mesh, &zs).unwrap();
+    // Distance of a point (relative to the ring's centre) from the nearest
+    // surface of the solid.
+    let off_surface = |x: f64, y: f64, h: f64| {
+        let rho = x.hypot(y);
+        let tube = (rho - big_r).hypot(h);
+        let (sc, cc) = theta_c.sin_cos();
+        [
+            (tube - r).abs(),
+            (tube - (r - t)).abs(),
+            y.abs(),
+            (x * sc - y * cc).abs(),
+        ]
+        .into_iter()
+        .fold(f64::INFINITY, f64::min)
+    };
+    let grid = 0.5 * poly::UNIT_MM * std::f64::consts::SQRT_2;
+    let mut stats = ExactStats::default();
+    let (mut worst_exact, mut worst_mesh) = (0.0f64, 0.0f64);
+    for ((h, z), loops) in hs.iter().zip(&zs).zip(&layers) {
+        let refined: Vec<_> = loops
+            .iter()
+            .map(|l| sections.refine_loop(l, *z, &mut stats))
+            .collect();
+        let w = |rad: f64| (rad * rad - h * h).max(0.0).sqrt();
+        let exact_area = 2.0 * PI * big_r * w(r) - 2.0 * (PI - theta_c) * big_r * w(r - t);
+        let a = area_mm2(&union_contours(&refined));
+        assert!(
+            (a / exact_area - 1.0).abs() < 1e-3,
+            "h {h}: area {a} vs {exact_area}"
+        );
+        for p in refined.iter().flatten() {
+            let [x, y] = poly::xy_mm(*p);
+            let d = off_surface(x - c.x, y - c.y, *h);
+            worst_exact = worst_exact.max(d);
+        }
+        for p in loops.iter().flatten() {
+            let [x, y] = poly::xy_mm(p.point);
+            worst_mesh = worst_mesh.max(off_surface(x - c.x, y - c.y, *h));
+        }
+    }
+    assert!(
+        worst_exact <= CONTOUR_TOLERANCE_MM + grid,
+        "a refined point is {worst_exact} mm off the surface"
+    );
+    assert!(
+        worst_mesh > 5.0 * CONTOUR_TOLERANCE_MM,
+        "the coarse mesh's own cut is only {worst_mesh} mm off"
+    );
+    assert!(
+        stats.exact_points > 0 && stats.added_points > 0,
+        "{stats:?}"
+    );
+}
+
 // ----- through the binary ----------------------------------------------------
 
 fn shellprint(args: &[&str], limit_s: u64) -> (i32, String) {

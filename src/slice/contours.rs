@@ -31,14 +31,32 @@ fn edge_key(a: u32, b: u32) -> u64 {
     (u64::from(lo) << 32) | u64::from(hi)
 }
 
+/// A contour point: where the mesh edge from vertex `a` to `b` (smaller id
+/// first) meets the layer plane, at `t` along it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    pub point: Point,
+    pub a: u32,
+    pub b: u32,
+    pub t: f64,
+}
+
+/// A closed contour with each point's crossing.
+pub type CrossingLoop = Vec<Crossing>;
+
 /// Where edge (a, b) meets the plane z = h; computed from the edge's
 /// smaller vertex id first, so both triangles of an edge get the same point.
-fn cut(mesh: &Mesh, a: u32, b: u32, h: f64) -> Point {
+fn cut(mesh: &Mesh, a: u32, b: u32, h: f64) -> Crossing {
     let (a, b) = if a < b { (a, b) } else { (b, a) };
     let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
     let t = (h - pa.z) / (pb.z - pa.z);
     let p = pa + (pb - pa) * t;
-    pt(p.x, p.y)
+    Crossing {
+        point: pt(p.x, p.y),
+        a,
+        b,
+        t,
+    }
 }
 
 /// One cut segment: from the edge where the triangle's boundary goes from
@@ -47,8 +65,8 @@ fn cut(mesh: &Mesh, a: u32, b: u32, h: f64) -> Point {
 struct Segment {
     from_edge: u64,
     to_edge: u64,
-    from: Point,
-    to: Point,
+    from: Crossing,
+    to: Crossing,
 }
 
 fn triangle_segment(mesh: &Mesh, tri: [u32; 3], h: f64) -> Option<Segment> {
@@ -76,7 +94,7 @@ fn triangle_segment(mesh: &Mesh, tri: [u32; 3], h: f64) -> Option<Segment> {
 }
 
 /// Chains segments into loops through their shared edges.
-fn chain(segments: Vec<Segment>, stats: &mut MeshSliceStats) -> Vec<Contour> {
+fn chain(segments: Vec<Segment>, stats: &mut MeshSliceStats) -> Vec<CrossingLoop> {
     let mut by_start: HashMap<u64, usize> = HashMap::with_capacity(segments.len());
     for (i, s) in segments.iter().enumerate() {
         by_start.insert(s.from_edge, i);
@@ -127,6 +145,25 @@ fn chain(segments: Vec<Segment>, stats: &mut MeshSliceStats) -> Vec<Contour> {
 
 /// The contours of `mesh` at each plane height `zs` (ascending).
 pub fn slice_mesh(mesh: &Mesh, zs: &[f64]) -> Result<(Vec<Vec<Contour>>, MeshSliceStats)> {
+    let (layers, stats) = slice_mesh_crossings(mesh, zs)?;
+    let points = layers
+        .into_par_iter()
+        .map(|loops| {
+            loops
+                .into_iter()
+                .map(|l| l.into_iter().map(|c| c.point).collect())
+                .collect()
+        })
+        .collect();
+    Ok((points, stats))
+}
+
+/// The contours of `mesh` at each plane height `zs` (ascending), each point
+/// with the mesh edge it lies on.
+pub fn slice_mesh_crossings(
+    mesh: &Mesh,
+    zs: &[f64],
+) -> Result<(Vec<Vec<CrossingLoop>>, MeshSliceStats)> {
     if mesh.triangles.is_empty() {
         return Err(Error::spec("mesh", "the mesh is empty (no triangles)"));
     }
@@ -165,7 +202,7 @@ pub fn slice_mesh(mesh: &Mesh, zs: &[f64]) -> Result<(Vec<Vec<Contour>>, MeshSli
             b.push(t as u32);
         }
     }
-    let per_layer: Vec<(Vec<Contour>, MeshSliceStats)> = buckets
+    let per_layer: Vec<(Vec<CrossingLoop>, MeshSliceStats)> = buckets
         .into_par_iter()
         .zip(zs.par_iter())
         .map(|(tris, &h)| {

@@ -14,6 +14,7 @@
 
 pub mod contours;
 pub mod estimate;
+pub mod exact;
 pub mod infill;
 pub mod layers;
 pub mod options;
@@ -32,5 +33,5 @@ pub mod writer;
 
 pub use options::{Overrides, SliceOptions};
 pub use output::{TIME_MODEL, write_gcode, write_gcode_to};
-pub use pipeline::slice_mesh;
+pub use pipeline::{slice_mesh, slice_solid};
 pub use report::{GcodeStats, SliceReport, Sliced};

@@ -2,6 +2,7 @@
 
 use super::contours;
 use super::estimate;
+use super::exact::{self, ExactSections, ExactStats};
 use super::infill;
 use super::layers::{self, Layer};
 use super::options::SliceOptions;
@@ -17,7 +18,9 @@ use super::travel::{self, EdgeGrid, IslandPaths, LayerItems, Seams, Widths};
 use super::writer::{Writer, WriterSettings, line_spacing_mm};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
+use crate::mesh::build::Solid;
 use crate::printer::{InfillPattern, SupportPolicy};
+use crate::shell::body::ShellBody;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -50,6 +53,23 @@ fn geom(opts: &SliceOptions, layer: &Layer) -> LineGeom {
 
 /// Slices `mesh` (model coordinates, outward triangles) into a job.
 pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> Result<Sliced> {
+    slice_with_body(mesh, None, opts, progress)
+}
+
+/// Slices a generated solid: the layers' contours are cut from its mesh
+/// and moved onto the body's exact surface ([`exact`]).
+pub fn slice_solid(solid: &Solid, opts: &SliceOptions, progress: Progress<'_>) -> Result<Sliced> {
+    slice_with_body(&solid.mesh, Some(&solid.body), opts, progress)
+}
+
+/// The pipeline; with `body`, `mesh` is the body's (its vertex parameters
+/// say where each vertex lies on it).
+fn slice_with_body(
+    mesh: &Mesh,
+    body: Option<&ShellBody>,
+    opts: &SliceOptions,
+    progress: Progress<'_>,
+) -> Result<Sliced> {
     let f = &opts.fdm;
     let mut report = SliceReport {
         perimeters: f.perimeters,
@@ -70,7 +90,38 @@ pub fn slice_mesh(mesh: &Mesh, opts: &SliceOptions, progress: Progress<'_>) -> R
         f.layer_height_mm,
     )?;
     let zs: Vec<f64> = plan.iter().map(|l| l.slice_z_mm).collect();
-    let (raw, mesh_stats) = contours::slice_mesh(&placed, &zs)?;
+    let params = mesh.attributes.params.as_deref();
+    let (raw, mesh_stats) = match (body, params) {
+        (Some(body), Some(params)) => {
+            let (loops, st) = contours::slice_mesh_crossings(&placed, &zs)?;
+            let sections = ExactSections::new(
+                body,
+                params,
+                placement.rotation,
+                placement.translation,
+                exact::CONTOUR_TOLERANCE_MM,
+            );
+            let refined: Vec<(Vec<poly::Contour>, ExactStats)> = loops
+                .par_iter()
+                .zip(zs.par_iter())
+                .map(|(layer, &h)| {
+                    let mut st = ExactStats::default();
+                    let c = layer
+                        .iter()
+                        .map(|l| sections.refine_loop(l, h, &mut st))
+                        .collect();
+                    (c, st)
+                })
+                .collect();
+            let mut contours = Vec::with_capacity(refined.len());
+            for (c, st) in refined {
+                report.exact.add(&st);
+                contours.push(c);
+            }
+            (contours, st)
+        }
+        _ => contours::slice_mesh(&placed, &zs)?,
+    };
     drop(placed);
     report.mesh = mesh_stats;
     // The toolpaths follow the contours to the G-code resolution; the

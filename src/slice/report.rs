@@ -2,6 +2,7 @@
 //! the figures a user and the G-code header need.
 
 use super::contours::MeshSliceStats;
+use super::exact::ExactStats;
 use super::perimeters::Shortfall;
 use super::place::Placement;
 use super::toolpath::{LayerPaths, Role};
@@ -26,6 +27,8 @@ pub struct SliceReport {
     pub first_layer_height_mm: f64,
     pub perimeters: u32,
     pub mesh: MeshSliceStats,
+    /// Contour points put on the exact surface (a generated shell).
+    pub exact: ExactStats,
     /// Islands with fewer perimeters than asked: count and the first few.
     pub shortfall_count: usize,
     pub shortfalls: Vec<LayerShortfall>,
@@ -118,6 +121,17 @@ impl SliceReport {
             s.push_str(&format!(
                 "{:.1} mm² (summed over layers) narrower than one line is left unprinted\n",
                 self.uncovered_mm2
+            ));
+        }
+        let e = &self.exact;
+        if e.exact_points > 0 {
+            let all = e.exact_points + e.mesh_points;
+            s.push_str(&format!(
+                "contours on the exact surface: {} of {} cut points moved onto it, {} added (within {} µm of the true section)\n",
+                e.exact_points,
+                all,
+                e.added_points,
+                super::exact::CONTOUR_TOLERANCE_MM * 1e3
             ));
         }
         if self.mesh.open_chains_closed > 0 {

@@ -63,10 +63,9 @@ pub fn run(args: PrintArgs) -> Result<ExitCode> {
     let Some(up) = check_first(&mesh, solid.as_ref(), &label, &profile, &args.settings)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
-    drop(solid);
     let opts = SliceOptions::new(&profile, &overrides, label)?.with_up(up);
-    let job = run_slice(&mesh, &opts)?;
-    drop(mesh);
+    let job = run_slice(&mesh, solid.as_ref(), &opts)?;
+    drop((mesh, solid));
     if args.settings.timings {
         print_timings(&job);
     }

@@ -195,8 +195,13 @@ pub fn check_first(
     Ok(Some(report.detail.up))
 }
 
-/// Slices with progress on a terminal (nothing extra when piped).
-pub fn run_slice(mesh: &Mesh, opts: &SliceOptions) -> Result<Sliced> {
+/// Slices with progress on a terminal (nothing extra when piped): a
+/// generated solid from its exact surface, any other mesh as it is.
+pub fn run_slice(
+    mesh: &Mesh,
+    solid: Option<&shellprint::mesh::build::Solid>,
+    opts: &SliceOptions,
+) -> Result<Sliced> {
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(0);
         if let Ok(style) =
@@ -213,7 +218,10 @@ pub fn run_slice(mesh: &Mesh, opts: &SliceOptions) -> Result<Sliced> {
         bar.set_position(done as u64);
         bar.set_message(stage.to_string());
     };
-    let job = slice::slice_mesh(mesh, opts, &progress);
+    let job = match solid {
+        Some(solid) => slice::slice_solid(solid, opts, &progress),
+        None => slice::slice_mesh(mesh, opts, &progress),
+    };
     bar.finish_and_clear();
     Ok(job?)
 }
@@ -275,7 +283,7 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
     let opts = SliceOptions::new(&profile, &overrides, label)?.with_up(up);
-    let job = run_slice(&mesh, &opts)?;
+    let job = run_slice(&mesh, solid.as_ref(), &opts)?;
     if args.settings.timings {
         print_timings(&job);
     }
