@@ -214,6 +214,75 @@ pub fn quote(s: &str) -> String {
 /// `v` with at most `decimals` decimals, trailing zeros trimmed, `-0` as `0`,
 /// never an exponent.
 pub fn fixed(v: f64, decimals: usize) -> String {
+    fixed_by_integers(v, decimals).unwrap_or_else(|| fixed_by_format(v, decimals))
+}
+
+/// Powers of ten an f64 holds exactly.
+const POW10: [u64; 10] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+    1_000_000_000,
+];
+/// Largest scaled value v·10^decimals the integer path takes (far below
+/// 2⁵³, where every integer is exact).
+const FAST_FIXED_MAX: f64 = 1e12;
+/// How close to a rounding tie the scaled value may be before the exact
+/// decimal expansion (the standard formatter) has to decide: an absolute
+/// part, and a relative part ten times the error of one multiplication
+/// (2⁻⁵³ ≈ 1.1·10⁻¹⁶ of the product).
+const TIE_MARGIN: f64 = 1e-6;
+const TIE_MARGIN_REL: f64 = 1e-15;
+
+/// The same text as [`fixed_by_format`], by integer arithmetic on the
+/// rounded, scaled value: the standard formatter's exact expansion is
+/// slow and G-code writes millions of numbers. `None` where that could
+/// round differently (near a tie, large values, many decimals).
+fn fixed_by_integers(v: f64, decimals: usize) -> Option<String> {
+    if decimals >= POW10.len() || !v.is_finite() {
+        return None;
+    }
+    let scale = POW10[decimals];
+    let x = v * scale as f64;
+    if x.abs() >= FAST_FIXED_MAX
+        || (x - x.floor() - 0.5).abs() < TIE_MARGIN + TIE_MARGIN_REL * x.abs()
+    {
+        return None;
+    }
+    let n = x.round() as i64;
+    if n == 0 {
+        return Some("0".into());
+    }
+    let a = n.unsigned_abs();
+    let (int, mut frac) = (a / scale, a % scale);
+    let mut digits = decimals;
+    while digits > 0 && frac % 10 == 0 {
+        frac /= 10;
+        digits -= 1;
+    }
+    let mut out = String::with_capacity(24);
+    if n < 0 {
+        out.push('-');
+    }
+    out.push_str(itoa::Buffer::new().format(int));
+    if digits > 0 {
+        out.push('.');
+        let f = itoa::Buffer::new().format(frac).to_string();
+        for _ in f.len()..digits {
+            out.push('0');
+        }
+        out.push_str(&f);
+    }
+    Some(out)
+}
+
+fn fixed_by_format(v: f64, decimals: usize) -> String {
     let s = format!("{v:.decimals$}");
     let t = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.')

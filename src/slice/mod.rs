@@ -17,6 +17,7 @@ pub mod estimate;
 pub mod exact;
 pub mod infill;
 pub mod layers;
+pub mod nearest;
 pub mod options;
 pub mod output;
 pub mod perimeters;

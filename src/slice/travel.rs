@@ -7,14 +7,12 @@
 //! direction starts closer. A travel that crosses a contour of the layer
 //! leaves the material (and retracts); [`EdgeGrid`] answers that quickly.
 
+use super::nearest::nearest_first;
 use super::perimeters::{Loop, nearest_vertex};
 use super::poly::{self, Path, Point, Shapes};
 use super::toolpath::{Extrusion, Role};
 use crate::printer::SeamPosition;
 
-/// Greedy nearest-neighbour ordering is quadratic: above this many paths
-/// in a group they keep the pattern's order, every other one reversed.
-const MAX_GREEDY_PATHS: usize = 3000;
 /// Most cells of a layer's edge grid.
 const MAX_GRID_CELLS: f64 = 1e6;
 /// Smallest cell of the edge grid, mm.
@@ -60,48 +58,16 @@ fn order_open(
     out: &mut Vec<Extrusion>,
 ) {
     paths.retain(|p| p.len() >= 2);
-    if paths.len() > MAX_GREEDY_PATHS {
-        for (k, mut p) in paths.into_iter().enumerate() {
-            if k % 2 == 1 {
-                p.reverse();
-            }
-            *at = p[p.len() - 1];
-            out.push(Extrusion {
+    out.extend(
+        nearest_first(paths, at)
+            .into_iter()
+            .map(|points| Extrusion {
                 role,
-                points: p,
+                points,
                 closed: false,
                 width_mm,
-            });
-        }
-        return;
-    }
-    let mut left: Vec<Option<Path>> = paths.into_iter().map(Some).collect();
-    for _ in 0..left.len() {
-        let mut best = (i64::MAX, 0, false);
-        for (i, p) in left.iter().enumerate() {
-            let Some(p) = p else { continue };
-            let (s, e) = (d2(*at, p[0]), d2(*at, p[p.len() - 1]));
-            if s < best.0 {
-                best = (s, i, false);
-            }
-            if e < best.0 {
-                best = (e, i, true);
-            }
-        }
-        let Some(mut p) = left[best.1].take() else {
-            break;
-        };
-        if best.2 {
-            p.reverse();
-        }
-        *at = p[p.len() - 1];
-        out.push(Extrusion {
-            role,
-            points: p,
-            closed: false,
-            width_mm,
-        });
-    }
+            }),
+    );
 }
 
 /// Rotates a loop to start at vertex `k`.

@@ -67,7 +67,7 @@ pub fn run(args: PrintArgs) -> Result<ExitCode> {
     let job = run_slice(&mesh, solid.as_ref(), &opts)?;
     drop((mesh, solid));
     if args.settings.timings {
-        print_timings(&job);
+        print_timings(&[], &job, &[]);
     }
     crate::out!("{}", job.report.summary(&job.stats));
     if let Some(p) = &args.settings.preview {

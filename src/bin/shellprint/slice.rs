@@ -251,11 +251,13 @@ pub fn write_preview(job: &Sliced, path: &Path) -> Result<()> {
     Ok(())
 }
 
-pub fn print_timings(job: &Sliced) {
-    let t: Vec<String> = job
-        .report
-        .stage_s
+/// The stages' times on stderr: `before` (shell, check) and `after`
+/// (writing) around the slicer's own.
+pub fn print_timings(before: &[(&str, f64)], job: &Sliced, after: &[(&str, f64)]) {
+    let t: Vec<String> = before
         .iter()
+        .chain(&job.report.stage_s)
+        .chain(after)
         .map(|(n, s)| format!("{n} {s:.3} s"))
         .collect();
     eprintln!("timings: {}", t.join(", "));
@@ -278,16 +280,25 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
     if args.shell.spec.as_deref() == Some(args.output.as_path()) {
         bail!(bad("--output", "would overwrite the input"));
     }
+    let clock = std::time::Instant::now();
     let (mesh, label, solid) = input_mesh(&args.shell, &profile)?;
+    let shell_s = clock.elapsed().as_secs_f64();
     let Some(up) = check_first(&mesh, solid.as_ref(), &label, &profile, &args.settings)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
+    let check_s = clock.elapsed().as_secs_f64() - shell_s;
     let opts = SliceOptions::new(&profile, &overrides, label)?.with_up(up);
     let job = run_slice(&mesh, solid.as_ref(), &opts)?;
-    if args.settings.timings {
-        print_timings(&job);
-    }
+    let write_clock = std::time::Instant::now();
     slice::write_gcode(&job, &args.output)?;
+    if args.settings.timings {
+        let before = [("shell", shell_s), ("check", check_s)];
+        print_timings(
+            &before,
+            &job,
+            &[("write", write_clock.elapsed().as_secs_f64())],
+        );
+    }
     crate::out!("{}", job.report.summary(&job.stats));
     outln!(
         "G-code: {} ({} commands)",

@@ -306,3 +306,40 @@ mod props {
         }
     }
 }
+
+#[test]
+fn fixed_writes_what_the_standard_formatter_writes() {
+    // Values of every size the integer path takes and some it leaves to the
+    // formatter; exact ties (0.125 at two decimals) and near ties.
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut values = vec![
+        0.0,
+        -0.0,
+        0.125,
+        -0.125,
+        2.5,
+        0.0005,
+        1.0005,
+        -0.00049,
+        999_999.999_9,
+        1e6,
+        1e7,
+        -3.5e-7,
+    ];
+    for _ in 0..200_000 {
+        let mantissa = (next() % 2_000_000_001) as f64 - 1e9;
+        let exp = (next() % 19) as i32 - 15;
+        values.push(mantissa * 10f64.powi(exp));
+    }
+    for v in values {
+        for d in 0..=9 {
+            assert_eq!(fixed(v, d), fixed_by_format(v, d), "{v:e} at {d} decimals");
+        }
+    }
+}
