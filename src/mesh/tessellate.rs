@@ -190,22 +190,13 @@ fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool)
     let (s0, s1) = surface.s_range();
     let n = CURVATURE_SAMPLES;
     let h = (s1 - s0) / n as f64;
-    let exact = surface.exact_jet();
     let density: Vec<f64> = (0..=n)
         .into_par_iter()
         .map(|k| {
             let s = s0 + h * k as f64;
             rows.iter()
                 .map(|&t| {
-                    // ∂²p/∂s²: exact where that is one evaluation, else by
-                    // one difference of ∂p/∂s over the sample spacing (two
-                    // evaluations, not a jet's five).
-                    let pss = if exact {
-                        surface.eval2(s, t).dss
-                    } else {
-                        let (sa, sb) = ((s - 0.5 * h).max(s0), (s + 0.5 * h).min(s1));
-                        (surface.eval(sb, t).ds - surface.eval(sa, t).ds) / (sb - sa)
-                    };
+                    let pss = surface.plan_jet(s, t).dss;
                     (pss.length() / (8.0 * tol)).sqrt()
                 })
                 .fold(0.0, f64::max)
@@ -294,7 +285,10 @@ fn row_samples(
             let t = t0 + h * k as f64;
             // One jet per column: the point, the speed along θ and the
             // second derivatives the bend budget needs.
-            let jets: Vec<_> = cols.iter().map(|&(si, _)| surface.eval2(si, t)).collect();
+            let jets: Vec<_> = cols
+                .iter()
+                .map(|&(si, _)| surface.plan_jet(si, t))
+                .collect();
             let mut perimeter: f64 = jets.windows(2).map(|w| w[0].p.distance(w[1].p)).sum();
             if let (Some(a), Some(b)) = (jets.first(), jets.last()) {
                 // The wrap (closed) or the chord (open): either way the loop closes.

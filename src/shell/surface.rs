@@ -136,12 +136,13 @@ pub trait Surface: Send + Sync {
         self.eval(s, theta).p
     }
 
-    /// Whether [`Surface::eval2`] is exact and costs about one evaluation;
-    /// false where it is taken by differences (several evaluations), so
-    /// that a caller wanting one second derivative can difference more
-    /// cheaply itself.
-    fn exact_jet(&self) -> bool {
-        true
+    /// Second derivatives good enough to plan a tessellation (the planner
+    /// budgets rows and samples with them; it places no point by them):
+    /// [`Surface::eval2`] unless a surface has a cheaper approximation (a
+    /// relieved surface leaves out the terms that need its base's third
+    /// derivatives, instead of differencing five evaluations).
+    fn plan_jet(&self, s: f64, theta: f64) -> SurfaceJet {
+        self.eval2(s, theta)
     }
 
     fn s_range(&self) -> (f64, f64);
@@ -185,8 +186,8 @@ impl<S: Surface> Surface for Scaled<S> {
     fn point(&self, s: f64, theta: f64) -> DVec3 {
         self.inner.point(s, theta) * self.factor
     }
-    fn exact_jet(&self) -> bool {
-        self.inner.exact_jet()
+    fn plan_jet(&self, s: f64, theta: f64) -> SurfaceJet {
+        self.inner.plan_jet(s, theta).scaled(self.factor)
     }
     fn s_range(&self) -> (f64, f64) {
         self.inner.s_range()
@@ -221,8 +222,8 @@ impl<S: Surface> Surface for FromTheta<S> {
     fn point(&self, s: f64, theta: f64) -> DVec3 {
         self.inner.point(s, theta)
     }
-    fn exact_jet(&self) -> bool {
-        self.inner.exact_jet()
+    fn plan_jet(&self, s: f64, theta: f64) -> SurfaceJet {
+        self.inner.plan_jet(s, theta)
     }
     fn s_range(&self) -> (f64, f64) {
         self.inner.s_range()
@@ -254,8 +255,8 @@ macro_rules! forward_surface {
             fn point(&self, s: f64, theta: f64) -> DVec3 {
                 (**self).point(s, theta)
             }
-            fn exact_jet(&self) -> bool {
-                (**self).exact_jet()
+            fn plan_jet(&self, s: f64, theta: f64) -> SurfaceJet {
+                (**self).plan_jet(s, theta)
             }
             fn s_range(&self) -> (f64, f64) {
                 (**self).s_range()

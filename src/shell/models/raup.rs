@@ -40,12 +40,37 @@ struct Frame {
     e_t: DVec3,
 }
 
+/// The θ-dependent factors of the last evaluation on this thread, keyed by
+/// (k, θ): the mesher and the planner evaluate a row's points at one θ,
+/// so the logarithm, exponential and sine/cosine are taken once per row.
+type ThetaFactors = (u64, u64, [f64; 4]);
+
+thread_local! {
+    static LAST_FACTORS: std::cell::Cell<Option<ThetaFactors>> =
+        const { std::cell::Cell::new(None) };
+}
+
+/// (λ = ln k / 2π, g = e^(λθ), sin θ, cos θ).
+fn theta_factors(k: f64, theta: f64) -> [f64; 4] {
+    LAST_FACTORS.with(|last| {
+        if let Some((kb, tb, v)) = last.get()
+            && kb == k.to_bits()
+            && tb == theta.to_bits()
+        {
+            return v;
+        }
+        let lambda = k.ln() / TAU;
+        let (st, ct) = theta.sin_cos();
+        let v = [lambda, (lambda * theta).exp(), st, ct];
+        last.set(Some((k.to_bits(), theta.to_bits(), v)));
+        v
+    })
+}
+
 impl<C: GeneratingCurve> Raup<C> {
     fn frame(&self, c: &CurvePoint, theta: f64) -> Frame {
-        let lambda = self.k.ln() / TAU;
-        let g = (lambda * theta).exp();
+        let [lambda, g, st, ct] = theta_factors(self.k, theta);
         let (r, z, rho) = (self.r0 * g, self.z0 * g, self.aperture_radius0 * g);
-        let (st, ct) = theta.sin_cos();
         let d = self.handedness;
         Frame {
             lambda,
@@ -121,6 +146,12 @@ impl<C: GeneratingCurve> Surface for Raup<C> {
     }
     /// The aperture scales by k^(θ/2π).
     fn growth(&self, theta: f64) -> Growth {
-        Growth::exponential(self.k.ln() / TAU, theta)
+        // Growth::exponential(λ, θ), from the row's cached factors.
+        let [lambda, g, _, _] = theta_factors(self.k, theta);
+        Growth {
+            factor: g,
+            dtheta: lambda * g,
+            dthetatheta: lambda * lambda * g,
+        }
     }
 }

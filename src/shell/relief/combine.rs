@@ -47,6 +47,9 @@ impl HeightSource for Sum {
             .iter()
             .fold(HeightJet::default(), |acc, h| acc + h.height(s, theta))
     }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        self.0.iter().fold(0.0, |acc, h| acc + h.value(s, theta))
+    }
 }
 
 /// The product of two height sources.
@@ -55,6 +58,9 @@ pub struct Product<A, B>(pub A, pub B);
 impl<A: HeightSource, B: HeightSource> HeightSource for Product<A, B> {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
         self.0.height(s, theta).times(self.1.height(s, theta))
+    }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        self.0.value(s, theta) * self.1.value(s, theta)
     }
 }
 
@@ -65,11 +71,17 @@ impl<H: HeightSource> HeightSource for ScaledHeight<H> {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
         self.0.height(s, theta).scaled(self.1)
     }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        self.0.value(s, theta) * self.1
+    }
 }
 
 impl<H: HeightSource + ?Sized> HeightSource for Arc<H> {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
         (**self).height(s, theta)
+    }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        (**self).value(s, theta)
     }
 }
 
@@ -151,6 +163,9 @@ impl<H: HeightSource> HeightSource for LipGrown<H> {
             .height(s, theta)
             .times_growth(g)
             .scaled(self.inv_lip_growth)
+    }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        self.surface.growth(theta).factor * self.inner.value(s, theta) * self.inv_lip_growth
     }
 }
 

@@ -78,11 +78,20 @@ impl HeightJet {
 /// [`Grown`].
 pub trait HeightSource: Send + Sync {
     fn height(&self, s: f64, theta: f64) -> HeightJet;
+
+    /// The height alone (sources override it where that is cheaper than
+    /// the whole jet).
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        self.height(s, theta).h
+    }
 }
 
 impl HeightSource for Box<dyn HeightSource> {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
         (**self).height(s, theta)
+    }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        (**self).value(s, theta)
     }
 }
 
@@ -113,6 +122,9 @@ impl<H: HeightSource, G: Surface> HeightSource for Grown<H, G> {
             .height(s, theta)
             .times_growth(self.growth.growth(theta))
             .scaled(self.scale_mm)
+    }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        self.growth.growth(theta).factor * self.shape.value(s, theta) * self.scale_mm
     }
 }
 
@@ -160,6 +172,17 @@ pub fn unit_normal_derivatives(jet: &SurfaceJet, outward: f64) -> [DVec3; 3] {
     [k * n, k * unit_derivative(n_s), k * unit_derivative(n_t)]
 }
 
+/// The outward unit normal from the raw normal ∂s × ∂θ, exactly as
+/// [`unit_normal_derivatives`] forms it (zero where it is degenerate).
+fn unit_normal(big_n: DVec3, outward: f64) -> DVec3 {
+    let len = big_n.length();
+    if !len.is_finite() || len <= f64::MIN_POSITIVE {
+        return DVec3::ZERO;
+    }
+    let k = if outward < 0.0 { -1.0 } else { 1.0 };
+    k * (big_n / len)
+}
+
 impl<S: Surface, H: HeightSource> Surface for Displaced<S, H> {
     fn eval(&self, s: f64, theta: f64) -> SurfacePoint {
         let jet = self.base.eval2(s, theta);
@@ -176,8 +199,27 @@ impl<S: Surface, H: HeightSource> Surface for Displaced<S, H> {
     fn eval2(&self, s: f64, theta: f64) -> SurfaceJet {
         jet_by_differences(self, s, theta)
     }
-    fn exact_jet(&self) -> bool {
-        false
+    /// The point alone: the base's first derivatives (for its normal) and
+    /// the height's value, not the derivatives the normal of the displaced
+    /// surface needs.
+    fn point(&self, s: f64, theta: f64) -> DVec3 {
+        let e = self.base.eval(s, theta);
+        e.p + self.height.value(s, theta) * unit_normal(e.ds.cross(e.dtheta), self.outward)
+    }
+    /// p'' = b'' + h''n + 2h'n' + h n'': all but h n'' (the base's third
+    /// derivatives), from one jet of the base and of the height.
+    fn plan_jet(&self, s: f64, theta: f64) -> SurfaceJet {
+        let jet = self.base.eval2(s, theta);
+        let h = self.height.height(s, theta);
+        let [n, n_s, n_t] = unit_normal_derivatives(&jet, self.outward);
+        SurfaceJet {
+            p: jet.p + h.h * n,
+            ds: jet.ds + h.ds * n + h.h * n_s,
+            dtheta: jet.dtheta + h.dtheta * n + h.h * n_t,
+            dss: jet.dss + h.dss * n + 2.0 * h.ds * n_s,
+            dstheta: jet.dstheta + h.dstheta * n + h.ds * n_t + h.dtheta * n_s,
+            dthetatheta: jet.dthetatheta + h.dthetatheta * n + 2.0 * h.dtheta * n_t,
+        }
     }
     fn s_range(&self) -> (f64, f64) {
         self.base.s_range()

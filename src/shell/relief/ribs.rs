@@ -148,6 +148,10 @@ impl HeightSource for Ribs {
             dthetatheta: ddh * w,
         }
     }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        let w = self.window.map_or(1.0, |win| win.eval(s).0);
+        self.along_cached(theta).0 * w
+    }
 }
 
 #[cfg(test)]

@@ -143,6 +143,23 @@ impl HeightSource for Spines {
         }
         jet
     }
+    fn value(&self, s: f64, theta: f64) -> f64 {
+        let first = self
+            .spines
+            .partition_point(|sp| sp.theta < theta - self.reach);
+        let mut h = 0.0;
+        for sp in self.spines[first..]
+            .iter()
+            .take_while(|sp| sp.theta <= theta + self.reach)
+        {
+            let (u, v) = (sp.ks * self.ds(s, sp.s), sp.kt * (theta - sp.theta));
+            let q = 1.0 - u * u - v * v;
+            if q > 0.0 {
+                h += sp.height * q.powf(sp.power);
+            }
+        }
+        h
+    }
 }
 
 #[cfg(test)]
