@@ -122,7 +122,12 @@ impl HeightSource for Spines {
             .iter()
             .take_while(|sp| sp.theta <= theta + self.reach)
         {
-            let (u, v) = (sp.ks * self.ds(s, sp.s), sp.kt * (theta - sp.theta));
+            // Outside the footprint along θ, q ≤ 0 whatever u is.
+            let v = sp.kt * (theta - sp.theta);
+            if v * v >= 1.0 {
+                continue;
+            }
+            let u = sp.ks * self.ds(s, sp.s);
             let q = 1.0 - u * u - v * v;
             if q <= 0.0 {
                 continue;
@@ -152,7 +157,12 @@ impl HeightSource for Spines {
             .iter()
             .take_while(|sp| sp.theta <= theta + self.reach)
         {
-            let (u, v) = (sp.ks * self.ds(s, sp.s), sp.kt * (theta - sp.theta));
+            // Outside the footprint along θ, q ≤ 0 whatever u is.
+            let v = sp.kt * (theta - sp.theta);
+            if v * v >= 1.0 {
+                continue;
+            }
+            let u = sp.ks * self.ds(s, sp.s);
             let q = 1.0 - u * u - v * v;
             if q > 0.0 {
                 h += sp.height * q.powf(sp.power);
