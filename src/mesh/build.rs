@@ -202,18 +202,21 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     let m = grid.loop_len();
     let nt = grid.theta.len() - 1;
     let inner_rows = start_row.map_or(0, |i0| nt - i0);
-    let mut vertices: Vec<RowVertex> = Vec::with_capacity((nt + 1 + inner_rows + 1) * m + 2);
+    // The vertices go straight into the mesh's channels (positions,
+    // normals, parameters): no array of whole vertices is held beside them.
+    let capacity = (nt + 1 + inner_rows + 1) * m + 2;
+    let mut vertices = Channels::with_capacity(capacity);
     // Rows are consumed as they are copied: the peak memory holds the
     // vertices once, not twice.
     let mut inner_loops = Vec::new();
     for r in rows {
-        vertices.extend_from_slice(&r.outer);
+        vertices.extend(&r.outer);
         inner_loops.extend(r.inner);
     }
     let inner_base = vertices.len() as u32;
     let mut inner_collapse = Vec::with_capacity(inner_loops.len());
     for (pts, collapse) in inner_loops {
-        vertices.extend_from_slice(&pts);
+        vertices.extend(&pts);
         inner_collapse.push(collapse);
     }
     let apex_point = body.apex_point();
@@ -223,7 +226,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         0.5 * (s0 + s1)
     };
     let mut centre = |theta: f64, inner: bool, sheet: Sheet| -> u32 {
-        vertices.push(RowVertex {
+        vertices.push(&RowVertex {
             p: body.cap_centre(theta, inner),
             n: DVec3::ZERO,
             param: VertexParam {
@@ -250,16 +253,19 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         apex_centre,
         end_centre,
     };
-    let positions: Vec<DVec3> = vertices.iter().map(|v| v.p).collect();
-    let mut mesh = Mesh::new(positions, assembly.triangles(&vertices));
+    let triangles = assembly.triangles(&vertices.positions);
+    let Channels {
+        positions,
+        mut normals,
+        params,
+    } = vertices;
+    let mut mesh = Mesh::new(positions, triangles);
     if body.sigma() < 0.0 {
         mesh.flip();
     }
-    let mut normals: Vec<DVec3> = vertices.iter().map(|v| v.n).collect();
     cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
     mesh.attributes.normals = Some(normals);
-    mesh.attributes.params = Some(vertices.iter().map(|v| v.param).collect());
-    drop(vertices);
+    mesh.attributes.params = Some(params);
     compact(&mut mesh);
     let volume = mesh.signed_volume();
     if volume.is_nan() || volume <= 0.0 {
@@ -491,6 +497,36 @@ fn inner_loop(sec: &Section<'_>, grid: &Grid) -> Result<InnerLoop> {
     Ok((out, collapse))
 }
 
+/// The mesh's per-vertex channels, filled as the rows are read.
+struct Channels {
+    positions: Vec<DVec3>,
+    normals: Vec<DVec3>,
+    params: Vec<VertexParam>,
+}
+
+impl Channels {
+    fn with_capacity(n: usize) -> Channels {
+        Channels {
+            positions: Vec::with_capacity(n),
+            normals: Vec::with_capacity(n),
+            params: Vec::with_capacity(n),
+        }
+    }
+    fn len(&self) -> usize {
+        self.positions.len()
+    }
+    fn push(&mut self, v: &RowVertex) {
+        self.positions.push(v.p);
+        self.normals.push(v.n);
+        self.params.push(v.param);
+    }
+    fn extend(&mut self, vs: &[RowVertex]) {
+        for v in vs {
+            self.push(v);
+        }
+    }
+}
+
 /// Index bookkeeping for the triangle strips of the walls, caps and lip.
 struct Assembly<'a> {
     m: u32,
@@ -523,10 +559,10 @@ impl Assembly<'_> {
         self.inner_base + (i - i0) * self.m + j
     }
 
-    fn triangles(&self, vertices: &[RowVertex]) -> Vec<[u32; 3]> {
+    fn triangles(&self, positions: &[DVec3]) -> Vec<[u32; 3]> {
         let (m, nt) = (self.m, self.nt);
         let shorter_ac = |a: u32, b: u32, c: u32, d: u32| {
-            let p = |k: u32| vertices[k as usize].p;
+            let p = |k: u32| positions[k as usize];
             p(a).distance_squared(p(c)) <= p(b).distance_squared(p(d))
         };
         let quad = |a: u32, b: u32, c: u32, d: u32, out: &mut Vec<[u32; 3]>| {
