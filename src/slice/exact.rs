@@ -31,6 +31,11 @@ const NEWTON_STEPS: usize = 12;
 const ON_PLANE_MM: f64 = 1e-7;
 /// Halvings of one segment at most (≤ 2¹⁰ points added per mesh segment).
 const MAX_SPLIT_DEPTH: u32 = 10;
+/// Points added to one loop at most, per point cut from the mesh (and a
+/// floor for small loops): the work and memory stay bounded whatever the
+/// surface does between the mesh's points.
+const MAX_ADDED_PER_POINT: usize = 8;
+const MIN_ADDED_BUDGET: usize = 1024;
 /// Steps for the derivatives of sheets without exact ones, in parameter units.
 const DIFF_STEP: f64 = 1e-6;
 /// A Newton point further than this many mesh-edge lengths from its start
@@ -64,6 +69,13 @@ struct SheetParam {
     sheet: Sheet,
     s: f64,
     theta: f64,
+}
+
+/// A loop's points as refinement adds them, with what it may still add.
+struct Sink<'a> {
+    out: Vec<(DVec3, Option<Placed>)>,
+    budget: usize,
+    stats: &'a mut ExactStats,
 }
 
 /// A point on the bed with its parameter.
@@ -215,25 +227,29 @@ impl<'a> ExactSections<'a> {
             })
             .collect();
         let n = lp.len();
-        let mut out = Vec::with_capacity(n);
+        let mut sink = Sink {
+            out: Vec::with_capacity(n),
+            budget: MAX_ADDED_PER_POINT * n + MIN_ADDED_BUDGET,
+            stats,
+        };
         for i in 0..n {
             match placed[i] {
                 Some(q) => {
-                    stats.exact_points += 1;
-                    out.push((q.p, Some(q)));
+                    sink.stats.exact_points += 1;
+                    sink.out.push((q.p, Some(q)));
                 }
                 None => {
-                    stats.mesh_points += 1;
-                    out.push((mesh_point(&lp[i], h), None));
+                    sink.stats.mesh_points += 1;
+                    sink.out.push((mesh_point(&lp[i], h), None));
                 }
             }
             if let (Some(a), Some(b)) = (placed[i], placed[(i + 1) % n])
                 && a.u.sheet == b.u.sheet
             {
-                self.split(a, b, h, 0, &mut out, stats);
+                self.split(a, b, h, 0, &mut sink);
             }
         }
-        out
+        sink.out
     }
 
     /// The largest distance, mm, between the loop's polyline and the true
@@ -281,16 +297,8 @@ impl<'a> ExactSections<'a> {
 
     /// Adds points between `a` and `b` (same sheet, both on the plane)
     /// until each piece's middle lies within the tolerance of its chord.
-    fn split(
-        &self,
-        a: Placed,
-        b: Placed,
-        h: f64,
-        depth: u32,
-        out: &mut Vec<(DVec3, Option<Placed>)>,
-        stats: &mut ExactStats,
-    ) {
-        if depth >= MAX_SPLIT_DEPTH {
+    fn split(&self, a: Placed, b: Placed, h: f64, depth: u32, sink: &mut Sink<'_>) {
+        if depth >= MAX_SPLIT_DEPTH || sink.budget == 0 {
             return;
         }
         let mid = SheetParam {
@@ -306,10 +314,11 @@ impl<'a> ExactSections<'a> {
         if distance_to_segment(m.p, a.p, b.p) <= self.tol_mm {
             return;
         }
-        self.split(a, m, h, depth + 1, out, stats);
-        out.push((m.p, Some(m)));
-        stats.added_points += 1;
-        self.split(m, b, h, depth + 1, out, stats);
+        sink.budget -= 1;
+        self.split(a, m, h, depth + 1, sink);
+        sink.out.push((m.p, Some(m)));
+        sink.stats.added_points += 1;
+        self.split(m, b, h, depth + 1, sink);
     }
 
     /// Length of a crossing's mesh edge on the bed, mm (from the params'
