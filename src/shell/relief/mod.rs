@@ -184,15 +184,9 @@ fn unit_normal(big_n: DVec3, outward: f64) -> DVec3 {
 }
 
 impl<S: Surface, H: HeightSource> Surface for Displaced<S, H> {
+    /// Exact: the first-order part of [`Surface::plan_jet`].
     fn eval(&self, s: f64, theta: f64) -> SurfacePoint {
-        let jet = self.base.eval2(s, theta);
-        let h = self.height.height(s, theta);
-        let [n, n_s, n_t] = unit_normal_derivatives(&jet, self.outward);
-        SurfacePoint {
-            p: jet.p + h.h * n,
-            ds: jet.ds + h.ds * n + h.h * n_s,
-            dtheta: jet.dtheta + h.dtheta * n + h.h * n_t,
-        }
+        self.plan_jet(s, theta).first()
     }
     /// Second derivatives by differences of the exact first (they would
     /// need the base's third derivatives).

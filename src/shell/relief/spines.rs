@@ -112,26 +112,33 @@ impl Spines {
     }
 }
 
-impl HeightSource for Spines {
-    fn height(&self, s: f64, theta: f64) -> HeightJet {
+impl Spines {
+    /// The spines whose footprint holds (s, θ), each with its footprint
+    /// coordinates (u, v) and q = 1 − u² − v² > 0.
+    fn covering(&self, s: f64, theta: f64) -> impl Iterator<Item = (&Spine, f64, f64, f64)> {
         let first = self
             .spines
             .partition_point(|sp| sp.theta < theta - self.reach);
-        let mut jet = HeightJet::default();
-        for sp in self.spines[first..]
+        self.spines[first..]
             .iter()
-            .take_while(|sp| sp.theta <= theta + self.reach)
-        {
-            // Outside the footprint along θ, q ≤ 0 whatever u is.
-            let v = sp.kt * (theta - sp.theta);
-            if v * v >= 1.0 {
-                continue;
-            }
-            let u = sp.ks * self.ds(s, sp.s);
-            let q = 1.0 - u * u - v * v;
-            if q <= 0.0 {
-                continue;
-            }
+            .take_while(move |sp| sp.theta <= theta + self.reach)
+            .filter_map(move |sp| {
+                // Outside the footprint along θ, q ≤ 0 whatever u is.
+                let v = sp.kt * (theta - sp.theta);
+                if v * v >= 1.0 {
+                    return None;
+                }
+                let u = sp.ks * self.ds(s, sp.s);
+                let q = 1.0 - u * u - v * v;
+                (q > 0.0).then_some((sp, u, v, q))
+            })
+    }
+}
+
+impl HeightSource for Spines {
+    fn height(&self, s: f64, theta: f64) -> HeightJet {
+        let mut jet = HeightJet::default();
+        for (sp, u, v, q) in self.covering(s, theta) {
             // h = H q^p; q_s = −2 ks u, q_θ = −2 kt v, q_ss = −2 ks², q_sθ = 0.
             let (qs, qt) = (-2.0 * sp.ks * u, -2.0 * sp.kt * v);
             let (qss, qtt) = (-2.0 * sp.ks * sp.ks, -2.0 * sp.kt * sp.kt);
@@ -149,26 +156,8 @@ impl HeightSource for Spines {
         jet
     }
     fn value(&self, s: f64, theta: f64) -> f64 {
-        let first = self
-            .spines
-            .partition_point(|sp| sp.theta < theta - self.reach);
-        let mut h = 0.0;
-        for sp in self.spines[first..]
-            .iter()
-            .take_while(|sp| sp.theta <= theta + self.reach)
-        {
-            // Outside the footprint along θ, q ≤ 0 whatever u is.
-            let v = sp.kt * (theta - sp.theta);
-            if v * v >= 1.0 {
-                continue;
-            }
-            let u = sp.ks * self.ds(s, sp.s);
-            let q = 1.0 - u * u - v * v;
-            if q > 0.0 {
-                h += sp.height * q.powf(sp.power);
-            }
-        }
-        h
+        self.covering(s, theta)
+            .fold(0.0, |h, (sp, _, _, q)| h + sp.height * q.powf(sp.power))
     }
 }
 
