@@ -214,10 +214,14 @@ pub fn write_gcode_to(job: &Sliced, w: &mut dyn Write) -> std::io::Result<()> {
     for h in &job.header {
         writeln!(w, "{}", Command::Comment(h.clone()))?;
     }
-    for c in &job.commands {
-        writeln!(w, "{c}")?;
-    }
-    Ok(())
+    // Commands are formatted in chunks on the pool and written in order.
+    let commands = &job.commands;
+    crate::mesh::io::chunks::write_records(w, commands.len(), |range, buf| {
+        for c in &commands[range] {
+            // Writing to a Vec cannot fail.
+            let _ = writeln!(buf, "{c}");
+        }
+    })
 }
 
 /// Writes the job to `path` atomically (temp file + rename).

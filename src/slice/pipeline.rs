@@ -155,20 +155,52 @@ fn slice_with_body(
     progress("slicing", keep, keep);
 
     let res = f.gcode_resolution_mm;
-    let perims: Vec<LayerPerimeters> = plan
+    let spacing = line_spacing_mm(f.extrusion_width_mm, f.layer_height_mm);
+    // Which layers cover which, and where the part overhangs, need no
+    // finer outlines than a tenth of a line: coarser polygons, fewer points.
+    let coarse: Vec<Shapes> = slices
         .par_iter()
-        .zip(slices.par_iter())
-        .map(|(l, s)| {
-            let g = geom(opts, l);
-            let p = PerimeterParams {
-                loops: f.perimeters,
-                width_mm: g.width_mm,
-                spacing_mm: g.spacing_mm,
-                infill_overlap: f.infill_overlap_fraction,
-            };
-            perimeters::generate(s, &p, res)
-        })
+        .map(|s| poly::simplify_shapes(s, COARSE_FRACTION * f.extrusion_width_mm))
         .collect();
+    let heights: Vec<f64> = plan.iter().map(|l| l.height_mm).collect();
+    // Supports need only the coarse outlines, and their top-down pass is
+    // sequential: it runs beside the perimeters and regions.
+    let ((perims, split, walls_s), (supported, supports_s)) = rayon::join(
+        || {
+            let t = Instant::now();
+            let perims: Vec<LayerPerimeters> = plan
+                .par_iter()
+                .zip(slices.par_iter())
+                .map(|(l, s)| {
+                    let g = geom(opts, l);
+                    let p = PerimeterParams {
+                        loops: f.perimeters,
+                        width_mm: g.width_mm,
+                        spacing_mm: g.spacing_mm,
+                        infill_overlap: f.infill_overlap_fraction,
+                    };
+                    perimeters::generate(s, &p, res)
+                })
+                .collect();
+            let fills: Vec<Shapes> = perims
+                .par_iter()
+                .map(|p| poly::union_all(p.islands.iter().map(|i| &i.fill)))
+                .collect();
+            let split = regions::classify(
+                &coarse,
+                &fills,
+                f.top_layers as usize,
+                f.bottom_layers as usize,
+                spacing,
+            );
+            (perims, split, t.elapsed().as_secs_f64())
+        },
+        || {
+            let t = Instant::now();
+            let s = support_stage(&coarse, &heights, plan, opts);
+            (s, t.elapsed().as_secs_f64())
+        },
+    );
     for (l, p) in plan.iter().zip(&perims) {
         report.uncovered_mm2 += p.uncovered_mm2;
         report.shortfall_count += p.shortfalls.len();
@@ -182,71 +214,15 @@ fn slice_with_body(
             }
         }
     }
-    lap("perimeters", &mut report);
-
-    let fills: Vec<Shapes> = perims
-        .iter()
-        .map(|p| poly::union_all(p.islands.iter().map(|i| &i.fill)))
-        .collect();
-    let spacing = line_spacing_mm(f.extrusion_width_mm, f.layer_height_mm);
-    // Which layers cover which, and where the part overhangs, need no
-    // finer outlines than a tenth of a line: coarser polygons, fewer points.
-    let coarse: Vec<Shapes> = slices
-        .par_iter()
-        .map(|s| poly::simplify_shapes(s, COARSE_FRACTION * f.extrusion_width_mm))
-        .collect();
-    let split = regions::classify(
-        &coarse,
-        &fills,
-        f.top_layers as usize,
-        f.bottom_layers as usize,
-        spacing,
-    );
-    lap("regions", &mut report);
-
-    // Overhangs and supports.
-    let heights: Vec<f64> = plan.iter().map(|l| l.height_mm).collect();
-    let support_regions: Vec<Shapes> = match opts.overhang_max_rad {
-        Some(limit) => {
-            let sp = SupportParams {
-                overhang_max_rad: limit,
-                xy_gap_mm: f.support_xy_gap_mm,
-                z_gap_layers: f.support_z_gap_layers as usize,
-                min_width_mm: f.extrusion_width_mm,
-            };
-            let over = supports::overhangs(&coarse, &heights, &sp);
-            let mut first_last = None;
-            for (i, o) in over.iter().enumerate() {
-                if o.area_mm2 >= MIN_OVERHANG_MM2 {
-                    report.overhang_mm2 += o.area_mm2;
-                    first_last = Some(first_last.map_or((i, i), |(a, _): (usize, usize)| (a, i)));
-                }
-            }
-            report.overhang_layers = first_last;
-            match f.supports {
-                SupportPolicy::Refuse if first_last.is_some() => {
-                    let (a, b) = first_last.unwrap_or((0, 0));
-                    return Err(Error::Geometry(format!(
-                        "{}: {:.0} mm² overhang past {:.0}° on layers {a}–{b} (z {:.2}–{:.2} mm), and {} says supports = \"refuse\"",
-                        opts.label,
-                        report.overhang_mm2,
-                        limit.to_degrees(),
-                        plan[a].print_z_mm,
-                        plan[b].print_z_mm,
-                        opts.profile_name
-                    )));
-                }
-                SupportPolicy::Auto => {
-                    report.supports_built = true;
-                    supports::regions(&coarse, &over, &sp, COARSE_FRACTION * f.extrusion_width_mm)
-                }
-                _ => vec![Vec::new(); keep],
-            }
-        }
-        None => vec![Vec::new(); keep],
-    };
+    let supported = supported?;
+    report.overhang_mm2 = supported.overhang_mm2;
+    report.overhang_layers = supported.overhang_layers;
+    report.supports_built = supported.built;
+    let support_regions = supported.regions;
     report.support_layers = support_regions.iter().filter(|s| !s.is_empty()).count();
-    lap("supports", &mut report);
+    report.stage_s.push(("perimeters + regions", walls_s));
+    report.stage_s.push(("supports (beside them)", supports_s));
+    lap("walls and supports", &mut report);
 
     // Infill lines per island, support lines, skirt.
     let density = f.infill_fraction;
@@ -375,6 +351,69 @@ fn slice_with_body(
         placement,
         header,
     })
+}
+
+/// What the support stage found and built.
+struct Supported {
+    regions: Vec<Shapes>,
+    overhang_mm2: f64,
+    overhang_layers: Option<(usize, usize)>,
+    built: bool,
+}
+
+/// Overhangs past the profile's limit and, as its policy says, the support
+/// regions of every layer (or the refusal).
+fn support_stage(
+    coarse: &[Shapes],
+    heights: &[f64],
+    plan: &[Layer],
+    opts: &SliceOptions,
+) -> Result<Supported> {
+    let f = &opts.fdm;
+    let keep = coarse.len();
+    let mut out = Supported {
+        regions: vec![Vec::new(); keep],
+        overhang_mm2: 0.0,
+        overhang_layers: None,
+        built: false,
+    };
+    let Some(limit) = opts.overhang_max_rad else {
+        return Ok(out);
+    };
+    let sp = SupportParams {
+        overhang_max_rad: limit,
+        xy_gap_mm: f.support_xy_gap_mm,
+        z_gap_layers: f.support_z_gap_layers as usize,
+        min_width_mm: f.extrusion_width_mm,
+    };
+    let over = supports::overhangs(coarse, heights, &sp);
+    for (i, o) in over.iter().enumerate() {
+        if o.area_mm2 >= MIN_OVERHANG_MM2 {
+            out.overhang_mm2 += o.area_mm2;
+            out.overhang_layers = Some(out.overhang_layers.map_or((i, i), |(a, _)| (a, i)));
+        }
+    }
+    match f.supports {
+        SupportPolicy::Refuse if out.overhang_layers.is_some() => {
+            let (a, b) = out.overhang_layers.unwrap_or((0, 0));
+            Err(Error::Geometry(format!(
+                "{}: {:.0} mm² overhang past {:.0}° on layers {a}–{b} (z {:.2}–{:.2} mm), and {} says supports = \"refuse\"",
+                opts.label,
+                out.overhang_mm2,
+                limit.to_degrees(),
+                plan[a].print_z_mm,
+                plan[b].print_z_mm,
+                opts.profile_name
+            )))
+        }
+        SupportPolicy::Auto => {
+            out.built = true;
+            out.regions =
+                supports::regions(coarse, &over, &sp, COARSE_FRACTION * f.extrusion_width_mm);
+            Ok(out)
+        }
+        _ => Ok(out),
+    }
 }
 
 fn writer_settings(opts: &SliceOptions) -> WriterSettings {

@@ -3,7 +3,7 @@
 //! writer reads the one [`Mesh`] with its attribute channels and is generic
 //! over `io::Write`; files are written atomically.
 
-mod chunks;
+pub(crate) mod chunks;
 mod deflate;
 pub mod obj;
 pub mod paint_code;
