@@ -214,7 +214,38 @@ pub fn quote(s: &str) -> String {
 /// `v` with at most `decimals` decimals, trailing zeros trimmed, `-0` as `0`,
 /// never an exponent.
 pub fn fixed(v: f64, decimals: usize) -> String {
-    fixed_by_integers(v, decimals).unwrap_or_else(|| fixed_by_format(v, decimals))
+    let mut out = String::with_capacity(24);
+    // Writing to a String cannot fail.
+    let _ = write_fixed(&mut out, v, decimals);
+    out
+}
+
+/// [`fixed`] written straight into `w` (no text allocated on the way).
+pub fn write_fixed<W: fmt::Write + ?Sized>(w: &mut W, v: f64, decimals: usize) -> fmt::Result {
+    match fixed_by_integers(v, decimals) {
+        Some(Scaled {
+            negative,
+            int,
+            frac,
+            digits,
+        }) => {
+            if negative {
+                w.write_char('-')?;
+            }
+            w.write_str(itoa::Buffer::new().format(int))?;
+            if digits > 0 {
+                w.write_char('.')?;
+                let mut buf = itoa::Buffer::new();
+                let f = buf.format(frac);
+                for _ in f.len()..digits {
+                    w.write_char('0')?;
+                }
+                w.write_str(f)?;
+            }
+            Ok(())
+        }
+        None => w.write_str(&fixed_by_format(v, decimals)),
+    }
 }
 
 /// Powers of ten an f64 holds exactly.
@@ -240,11 +271,20 @@ const FAST_FIXED_MAX: f64 = 1e12;
 const TIE_MARGIN: f64 = 1e-6;
 const TIE_MARGIN_REL: f64 = 1e-15;
 
-/// The same text as [`fixed_by_format`], by integer arithmetic on the
-/// rounded, scaled value: the standard formatter's exact expansion is
+/// A value rounded to some decimals: sign, integer part, and the
+/// fraction's significant digits (trailing zeros dropped).
+struct Scaled {
+    negative: bool,
+    int: u64,
+    frac: u64,
+    digits: usize,
+}
+
+/// The same number as [`fixed_by_format`] writes, by integer arithmetic on
+/// the rounded, scaled value: the standard formatter's exact expansion is
 /// slow and G-code writes millions of numbers. `None` where that could
 /// round differently (near a tie, large values, many decimals).
-fn fixed_by_integers(v: f64, decimals: usize) -> Option<String> {
+fn fixed_by_integers(v: f64, decimals: usize) -> Option<Scaled> {
     if decimals >= POW10.len() || !v.is_finite() {
         return None;
     }
@@ -256,9 +296,6 @@ fn fixed_by_integers(v: f64, decimals: usize) -> Option<String> {
         return None;
     }
     let n = x.round() as i64;
-    if n == 0 {
-        return Some("0".into());
-    }
     let a = n.unsigned_abs();
     let (int, mut frac) = (a / scale, a % scale);
     let mut digits = decimals;
@@ -266,20 +303,13 @@ fn fixed_by_integers(v: f64, decimals: usize) -> Option<String> {
         frac /= 10;
         digits -= 1;
     }
-    let mut out = String::with_capacity(24);
-    if n < 0 {
-        out.push('-');
-    }
-    out.push_str(itoa::Buffer::new().format(int));
-    if digits > 0 {
-        out.push('.');
-        let f = itoa::Buffer::new().format(frac).to_string();
-        for _ in f.len()..digits {
-            out.push('0');
-        }
-        out.push_str(&f);
-    }
-    Some(out)
+    // Zero has no sign (`-0` is written `0`).
+    Some(Scaled {
+        negative: n < 0,
+        int,
+        frac,
+        digits,
+    })
 }
 
 fn fixed_by_format(v: f64, decimals: usize) -> String {
@@ -688,7 +718,10 @@ impl fmt::Display for Code {
 
 fn axis(f: &mut fmt::Formatter<'_>, letter: char, v: Option<f64>, decimals: usize) -> fmt::Result {
     match v {
-        Some(v) => write!(f, " {letter}{}", fixed(v, decimals)),
+        Some(v) => {
+            write!(f, " {letter}")?;
+            write_fixed(f, v, decimals)
+        }
         None => Ok(()),
     }
 }
