@@ -44,9 +44,13 @@ impl Grid {
         }
         let n = 2 * live.len();
         let (w, h) = ((hi.0 - lo.0).max(1), (hi.1 - lo.1).max(1));
-        // Square cells, about ENDPOINTS_PER_CELL endpoints each on average.
+        // Square cells, about ENDPOINTS_PER_CELL endpoints each on average;
+        // no narrower than the longer side over the wanted count, so a
+        // long thin spread cannot ask for more than 3× that many cells.
         let cells_wanted = (n as f64 / ENDPOINTS_PER_CELL).max(1.0);
-        let cell = (((w as f64) * (h as f64) / cells_wanted).sqrt().ceil() as i64).max(1);
+        let by_area = ((w as f64) * (h as f64) / cells_wanted).sqrt();
+        let by_side = w.max(h) as f64 / cells_wanted;
+        let cell = (by_area.max(by_side).ceil() as i64).max(1);
         let (nx, ny) = (w / cell + 1, h / cell + 1);
         let mut cells = vec![Vec::new(); (nx * ny) as usize];
         for &i in &live {
@@ -175,6 +179,22 @@ mod tests {
             out.push(p);
         }
         out
+    }
+
+    #[test]
+    fn a_long_thin_spread_gets_few_cells() {
+        let paths: Vec<Path> = (0..1000)
+            .map(|k| vec![Point::new(k * 2500, 0), Point::new(k * 2500 + 1, 1)])
+            .collect();
+        let ends: Vec<[Point; 2]> = paths.iter().map(|p| [p[0], p[p.len() - 1]]).collect();
+        let grid = Grid::build(&ends, &vec![true; paths.len()]);
+        assert!(
+            grid.cells.len() <= 3 * 1000 + 1,
+            "{} cells",
+            grid.cells.len()
+        );
+        let mut at = Point::new(0, 0);
+        assert_eq!(nearest_first(paths, &mut at).len(), 1000);
     }
 
     #[test]
