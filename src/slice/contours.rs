@@ -39,6 +39,8 @@ pub struct Crossing {
     pub a: u32,
     pub b: u32,
     pub t: f64,
+    /// The edge's length, mm.
+    pub edge_mm: f64,
 }
 
 /// A closed contour with each point's crossing.
@@ -56,6 +58,7 @@ fn cut(mesh: &Mesh, a: u32, b: u32, h: f64) -> Crossing {
         a,
         b,
         t,
+        edge_mm: pa.distance(pb),
     }
 }
 

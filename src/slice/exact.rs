@@ -121,27 +121,9 @@ impl<'a> ExactSections<'a> {
         }
     }
 
-    /// The exact point of a sheet in model mm, where the sheet has one.
-    fn model_point(&self, u: &SheetParam) -> Option<DVec3> {
-        let b = self.body;
-        match u.sheet {
-            Sheet::Outer => Some(b.outer().point(u.s, u.theta)),
-            Sheet::Inner if b.in_cavity(u.theta) => {
-                let e = b.base().eval(u.s, u.theta);
-                Some(e.p - b.thickness_mm() * b.sigma() * e.normal())
-            }
-            Sheet::OuterChord if !b.closed() => {
-                let (s0, s1) = self.s_range;
-                let a = b.outer().point(s1, u.theta);
-                let start = b.outer().point(s0, u.theta);
-                Some(a + u.s * (start - a))
-            }
-            _ => None,
-        }
-    }
-
     fn bed_point(&self, u: &SheetParam) -> Option<DVec3> {
-        self.model_point(u)
+        self.body
+            .sheet_point(u.sheet, u.s, u.theta)
             .map(|p| self.rotation * p + self.translation)
     }
 
@@ -222,7 +204,7 @@ impl<'a> ExactSections<'a> {
             .iter()
             .map(|c| {
                 let u = self.crossing_param(c)?;
-                let reach = MAX_DRIFT_EDGES * self.edge_length(c).max(self.tol_mm);
+                let reach = MAX_DRIFT_EDGES * c.edge_mm.max(self.tol_mm);
                 self.onto_plane(u, h, mesh_point(c, h), reach)
             })
             .collect();
@@ -319,23 +301,6 @@ impl<'a> ExactSections<'a> {
         sink.out.push((m.p, Some(m)));
         sink.stats.added_points += 1;
         self.split(m, b, h, depth + 1, sink);
-    }
-
-    /// Length of a crossing's mesh edge on the bed, mm (from the params'
-    /// own points: the mesh positions are not needed).
-    fn edge_length(&self, c: &Crossing) -> f64 {
-        let end = |v: u32| {
-            let q = self.params[v as usize];
-            self.bed_point(&SheetParam {
-                sheet: q.sheet,
-                s: q.s,
-                theta: q.theta,
-            })
-        };
-        match (end(c.a), end(c.b)) {
-            (Some(a), Some(b)) => a.distance(b),
-            _ => 0.0,
-        }
     }
 }
 

@@ -42,6 +42,7 @@ pub use section::{
 };
 
 use crate::error::{Error, Result};
+use crate::mesh::Sheet;
 use crate::shell::overlap::{self, WhorlOverlap};
 use crate::shell::spec::ShellSpec;
 use crate::shell::surface::{FromTheta, Surface};
@@ -245,6 +246,20 @@ impl ShellBody {
     /// Whether θ lies in the cavity.
     pub fn in_cavity(&self, theta: f64) -> bool {
         self.cavity.is_some_and(|c| theta >= c.theta_start)
+    }
+
+    /// The exact point of a sheet at its parameters, in model mm, for the
+    /// sheets that are one smooth surface over (s, θ): the outer wall, the
+    /// inner wall where it is not trimmed (inside the cavity), and the outer
+    /// chord of an open aperture (λ, θ). `None` for the others (trims,
+    /// inner chord, caps, lip, vertices made after meshing).
+    pub fn sheet_point(&self, sheet: Sheet, s: f64, theta: f64) -> Option<DVec3> {
+        match sheet {
+            Sheet::Outer => Some(self.outer.point(s, theta)),
+            Sheet::Inner if self.in_cavity(theta) => Some(self.walls().inner_offset(s, theta).0),
+            Sheet::OuterChord if !self.closed => Some(self.walls().outer_chord_point(theta, s)),
+            _ => None,
+        }
     }
 
     /// The exact section at θ (with its inner loop when θ is in the cavity).

@@ -47,6 +47,21 @@ impl<'a> Walls<'a> {
         self.closed
     }
 
+    /// The exact inward offset of the base at (s, θ), untrimmed, with the
+    /// normal that faces the cavity.
+    pub fn inner_offset(&self, s: f64, theta: f64) -> (DVec3, DVec3) {
+        let e = self.base.eval(s, theta);
+        let n = self.sigma * e.normal();
+        (e.p - self.thickness_mm * n, -n)
+    }
+
+    /// The outer chord's point at λ (open apertures): from the aperture's
+    /// s-end (λ = 0) to its s-start (λ = 1).
+    pub fn outer_chord_point(&self, theta: f64, lambda: f64) -> DVec3 {
+        let (a, b) = chord_ends(self.outer, theta);
+        a + lambda * (b - a)
+    }
+
     /// The centre of the cap at θ: the length-weighted centroid of the
     /// outer loop (`inner` false) or of the inner loop.
     pub fn cap_centre(&self, theta: f64, inner: bool) -> DVec3 {
@@ -213,9 +228,7 @@ impl<'a> Section<'a> {
     /// The exact inward offset of the base at s, with the normal that faces
     /// the cavity.
     fn arc_offset(&self, s: f64) -> (DVec3, DVec3) {
-        let e = self.body.base().eval(s, self.theta);
-        let n = self.body.sigma() * e.normal();
-        (e.p - self.body.thickness_mm() * n, -n)
+        self.body.inner_offset(s, self.theta)
     }
 
     /// The inner loop's point at arc parameter s and the normal facing the
@@ -293,9 +306,15 @@ pub(super) fn loop_plane_normal(base: &dyn Surface, theta: f64) -> DVec3 {
 }
 
 /// The chord of `surface`'s open aperture at θ.
+/// The chord's ends at θ: the aperture's s-end point, then its s-start.
+fn chord_ends(surface: &dyn Surface, theta: f64) -> (DVec3, DVec3) {
+    let (s0, s1) = surface.s_range();
+    (surface.point(s1, theta), surface.point(s0, theta))
+}
+
 fn chord_of(surface: &dyn Surface, theta: f64, plane_normal: DVec3) -> Chord {
     let (s0, s1) = surface.s_range();
-    let (a, b) = (surface.point(s1, theta), surface.point(s0, theta));
+    let (a, b) = chord_ends(surface, theta);
     let mut normal = plane_normal.cross(b - a).normalize_or_zero();
     let mid_arc = surface.point(0.5 * (s0 + s1), theta);
     if normal.dot(mid_arc - 0.5 * (a + b)) > 0.0 {
