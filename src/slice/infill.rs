@@ -2,6 +2,7 @@
 //! infill) and the gyroid's section at the layer height. Lines are laid on
 //! a grid fixed to the bed, so layers line up, then clipped to the region.
 
+use super::hatch;
 use super::poly::{self, Path, Point, Shapes, pt};
 use std::f64::consts::{PI, TAU};
 
@@ -16,42 +17,7 @@ pub const MAX_LINES_PER_LAYER: usize = 200_000;
 
 /// Parallel lines `spacing_mm` apart at `angle_rad` from +x, clipped to `region`.
 pub fn rectilinear(region: &Shapes, spacing_mm: f64, angle_rad: f64) -> Vec<Path> {
-    let Some((lo, hi)) = poly::bounds(region) else {
-        return Vec::new();
-    };
-    let (u, n) = (
-        [angle_rad.cos(), angle_rad.sin()],
-        [-angle_rad.sin(), angle_rad.cos()],
-    );
-    let corners = [
-        poly::xy_mm(lo),
-        [poly::mm(hi.x), poly::mm(lo.y)],
-        poly::xy_mm(hi),
-        [poly::mm(lo.x), poly::mm(hi.y)],
-    ];
-    let along = |p: &[f64; 2], d: [f64; 2]| p[0] * d[0] + p[1] * d[1];
-    let (mut nmin, mut nmax, mut umin, mut umax) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for c in &corners {
-        nmin = nmin.min(along(c, n));
-        nmax = nmax.max(along(c, n));
-        umin = umin.min(along(c, u));
-        umax = umax.max(along(c, u));
-    }
-    let k0 = (nmin / spacing_mm).floor() as i64;
-    let k1 = (nmax / spacing_mm).ceil() as i64;
-    if (k1 - k0) as usize > MAX_LINES_PER_LAYER {
-        return Vec::new();
-    }
-    let (umin, umax) = (umin - 1.0, umax + 1.0);
-    let lines: Vec<[Point; 2]> = (k0..=k1)
-        .map(|k| {
-            let o = k as f64 * spacing_mm;
-            let a = [n[0] * o + u[0] * umin, n[1] * o + u[1] * umin];
-            let b = [n[0] * o + u[0] * umax, n[1] * o + u[1] * umax];
-            [pt(a[0], a[1]), pt(b[0], b[1])]
-        })
-        .collect();
-    poly::clip_lines(region, &lines)
+    hatch::hatch(region, spacing_mm, angle_rad, MAX_LINES_PER_LAYER)
 }
 
 /// Period of the gyroid for `density` at line spacing `spacing_mm`, mm.

@@ -15,6 +15,7 @@
 pub mod contours;
 pub mod estimate;
 pub mod exact;
+pub mod hatch;
 pub mod infill;
 pub mod layers;
 pub mod nearest;
