@@ -54,6 +54,41 @@ impl SWindow {
             gaussian_train(s * self.s_scale - self.position, self.width, self.period);
         (g, dg * self.s_scale, ddg * self.s_scale * self.s_scale)
     }
+
+    /// [`SWindow::eval`] through this thread's memo: the mesher's rows
+    /// share their columns' s, so each window value is an exp computed once
+    /// per column rather than once per vertex.
+    fn eval_memo(&self, s: f64) -> (f64, f64, f64) {
+        let bits = s.to_bits();
+        // Fibonacci hashing of the bits picks the slot.
+        let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - WINDOW_MEMO_BITS)) as usize;
+        WINDOW_MEMO.with(|memo| {
+            let mut memo = memo.borrow_mut();
+            if memo.is_empty() {
+                memo.resize(1 << WINDOW_MEMO_BITS, None);
+            }
+            if let Some((w, b, v)) = memo[slot]
+                && b == bits
+                && w == *self
+            {
+                return v;
+            }
+            let v = self.eval(s);
+            memo[slot] = Some((*self, bits, v));
+            v
+        })
+    }
+}
+
+/// Slots in the window memo: 2^11, more than a loop's columns.
+const WINDOW_MEMO_BITS: u32 = 11;
+
+/// A window, an s (its bits) and its value there.
+type WindowAt = (SWindow, u64, (f64, f64, f64));
+
+thread_local! {
+    static WINDOW_MEMO: std::cell::RefCell<Vec<Option<WindowAt>>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Ribs `per_turn` times per turn of θ, crests at θ = phase + j·2π/N.
@@ -138,7 +173,10 @@ impl Ribs {
 impl HeightSource for Ribs {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
         let (h, dh, ddh) = self.along_cached(theta);
-        let (w, dw, ddw) = self.window.map_or((1.0, 0.0, 0.0), |win| win.eval(s));
+        if (h, dh, ddh) == (0.0, 0.0, 0.0) {
+            return HeightJet::default();
+        }
+        let (w, dw, ddw) = self.window.map_or((1.0, 0.0, 0.0), |win| win.eval_memo(s));
         HeightJet {
             h: h * w,
             ds: h * dw,
@@ -149,8 +187,11 @@ impl HeightSource for Ribs {
         }
     }
     fn value(&self, s: f64, theta: f64) -> f64 {
-        let w = self.window.map_or(1.0, |win| win.eval(s).0);
-        self.along_cached(theta).0 * w
+        let h = self.along_cached(theta).0;
+        if h == 0.0 {
+            return 0.0;
+        }
+        h * self.window.map_or(1.0, |win| win.eval_memo(s).0)
     }
 }
 

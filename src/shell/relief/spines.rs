@@ -10,6 +10,8 @@
 
 use crate::shell::relief::{HeightJet, HeightSource};
 use crate::shell::surface::Surface;
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// One spine: its centre in (s, θ) and its footprint's reciprocal radii in
 /// parameter units (|∂p/∂s|/R and |∂p/∂θ|/R at the centre).
@@ -85,6 +87,9 @@ pub fn blunted(radius: f64, height: f64, power: f64, tip_radius: f64) -> (f64, f
 /// A set of spines, sorted by θ so a point only visits those that reach it.
 #[derive(Debug, Clone)]
 pub struct Spines {
+    /// Names this set for the per-thread row memo (a clone has the same
+    /// spines, so it may share the id).
+    id: u64,
     spines: Vec<Spine>,
     /// The largest θ half-extent of any footprint.
     reach: f64,
@@ -96,7 +101,9 @@ impl Spines {
     pub fn new(mut spines: Vec<Spine>, s_period: Option<f64>) -> Spines {
         spines.sort_by(|a, b| a.theta.total_cmp(&b.theta));
         let reach = spines.iter().map(Spine::theta_reach).fold(0.0, f64::max);
+        static NEXT_ID: AtomicU64 = AtomicU64::new(1);
         Spines {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
             spines,
             reach,
             s_period,
@@ -112,33 +119,58 @@ impl Spines {
     }
 }
 
+/// The spines of one set whose footprints reach a θ, each with its
+/// footprint coordinate v: (set id, θ bits, [(index, v)]).
+type RowSpines = (u64, u64, Vec<(u32, f64)>);
+
+thread_local! {
+    /// The last θ this thread asked of a spine set, and the spines that
+    /// reach it. The mesher evaluates a whole row at one θ, and the reach
+    /// (the widest footprint's) spans many spines that cannot touch it.
+    static ROW: RefCell<RowSpines> = const { RefCell::new((0, 0, Vec::new())) };
+}
+
 impl Spines {
-    /// The spines whose footprint holds (s, θ), each with its footprint
-    /// coordinates (u, v) and q = 1 − u² − v² > 0.
-    fn covering(&self, s: f64, theta: f64) -> impl Iterator<Item = (&Spine, f64, f64, f64)> {
-        let first = self
-            .spines
-            .partition_point(|sp| sp.theta < theta - self.reach);
-        self.spines[first..]
-            .iter()
-            .take_while(move |sp| sp.theta <= theta + self.reach)
-            .filter_map(move |sp| {
-                // Outside the footprint along θ, q ≤ 0 whatever u is.
-                let v = sp.kt * (theta - sp.theta);
-                if v * v >= 1.0 {
-                    return None;
+    /// Calls `f` with each spine whose footprint holds (s, θ), its
+    /// footprint coordinates (u, v) and q = 1 − u² − v² > 0.
+    fn for_covering(&self, s: f64, theta: f64, mut f: impl FnMut(&Spine, f64, f64, f64)) {
+        ROW.with(|row| {
+            let mut row = row.borrow_mut();
+            if row.0 != self.id || row.1 != theta.to_bits() {
+                let (_, _, list) = &mut *row;
+                list.clear();
+                let first = self
+                    .spines
+                    .partition_point(|sp| sp.theta < theta - self.reach);
+                for (k, sp) in self.spines.iter().enumerate().skip(first) {
+                    if sp.theta > theta + self.reach {
+                        break;
+                    }
+                    // Outside the footprint along θ, q ≤ 0 whatever u is.
+                    let v = sp.kt * (theta - sp.theta);
+                    if v * v < 1.0 {
+                        list.push((k as u32, v));
+                    }
                 }
+                row.0 = self.id;
+                row.1 = theta.to_bits();
+            }
+            for &(k, v) in &row.2 {
+                let sp = &self.spines[k as usize];
                 let u = sp.ks * self.ds(s, sp.s);
                 let q = 1.0 - u * u - v * v;
-                (q > 0.0).then_some((sp, u, v, q))
-            })
+                if q > 0.0 {
+                    f(sp, u, v, q);
+                }
+            }
+        });
     }
 }
 
 impl HeightSource for Spines {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
         let mut jet = HeightJet::default();
-        for (sp, u, v, q) in self.covering(s, theta) {
+        self.for_covering(s, theta, |sp, u, v, q| {
             // h = H q^p; q_s = −2 ks u, q_θ = −2 kt v, q_ss = −2 ks², q_sθ = 0.
             let (qs, qt) = (-2.0 * sp.ks * u, -2.0 * sp.kt * v);
             let (qss, qtt) = (-2.0 * sp.ks * sp.ks, -2.0 * sp.kt * sp.kt);
@@ -152,12 +184,13 @@ impl HeightSource for Spines {
             jet.dss += f2 * qs * qs + f1 * qss;
             jet.dstheta += f2 * qs * qt;
             jet.dthetatheta += f2 * qt * qt + f1 * qtt;
-        }
+        });
         jet
     }
     fn value(&self, s: f64, theta: f64) -> f64 {
-        self.covering(s, theta)
-            .fold(0.0, |h, (sp, _, _, q)| h + sp.height * q.powf(sp.power))
+        let mut h = 0.0;
+        self.for_covering(s, theta, |sp, _, _, q| h += sp.height * q.powf(sp.power));
+        h
     }
 }
 
