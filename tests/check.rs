@@ -932,8 +932,16 @@ fn spec_file_and_a_users_own_profile_file() {
          [build_volume]\nx_mm = 100.0\ny_mm = 100.0\nz_mm = 100.0\n",
     )
     .unwrap();
+    // A wall given on the command line is judged as it is: 1.6 mm fails.
     let out = bin()
-        .args(["check", "--tolerance", "0.02", "--spec"])
+        .args([
+            "check",
+            "--tolerance",
+            "0.02",
+            "--thickness-mm",
+            "1.6",
+            "--spec",
+        ])
         .arg(&spec)
         .arg("--profile")
         .arg(&mine)
@@ -943,6 +951,45 @@ fn spec_file_and_a_users_own_profile_file() {
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("checked for my-printer"), "{text}");
     assert!(text.contains("thinner than 5.00 mm"), "{text}");
+    // Otherwise the shell is made for the profile, as `generate --profile`
+    // makes it: the spec's 1.6 mm wall is raised to the 5 mm minimum.
+    let out = bin()
+        .args(["check", "--tolerance", "0.02", "--spec"])
+        .arg(&spec)
+        .arg("--profile")
+        .arg(&mine)
+        .output()
+        .unwrap();
+    let text = stdout_of(&out);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("wall 1.6 mm raised to 5.04 mm"), "{err}");
+    assert!(text.contains("wall 5.040 mm"), "{text}");
+}
+
+#[test]
+fn check_of_a_preset_agrees_with_generate_for_the_profile() {
+    // `generate --preset raup --profile fdm-pla-0.4` writes a passing shell
+    // (tests below); checking the preset for that profile judges the same
+    // shell, so it passes too, and with --keep-apex it fails at the tip.
+    let run = |extra: &[&str]| {
+        bin()
+            .args(["check", "--preset", "raup", "--profile", "fdm-pla-0.4"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = run(&[]);
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("apex cut at turn"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = run(&["--keep-apex"]);
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.contains("walls thinner than 0.80 mm"), "{text}");
 }
 
 #[test]

@@ -43,6 +43,12 @@ pub struct CheckArgs {
     #[arg(long, value_name = "MM", conflicts_with = "file")]
     pub tolerance: Option<f64>,
 
+    /// With --preset/--spec: keep the whole spire (by default the shell is
+    /// made for the profile as `generate --profile` makes it: the spire cut
+    /// where it is wide enough, the wall raised to the minimum).
+    #[arg(long, conflicts_with = "file")]
+    pub keep_apex: bool,
+
     /// Printer profile: a built-in name (sandstone-cjp, hp-mjf-color,
     /// fdm-pla-0.4, resin-msla) or a path to a profile .toml.
     #[arg(long, default_value = "fdm-pla-0.4")]
@@ -128,7 +134,20 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
         chord_tol_mm: Some(chord_tol_mm),
         ..SpecOverrides::default()
     })?;
+    // The shell `generate --profile` would write, so the two agree.
+    let fit = shellprint::prepare::ProfileFit {
+        wall_given: args.thickness_mm.is_some(),
+        keep_apex: args.keep_apex,
+    };
+    let (spec, notes) = shellprint::prepare::fit_to_profile(spec, &profile, fit)?;
     let solid = shellprint::prepare::build(&spec)?;
+    for note in notes
+        .iter()
+        .cloned()
+        .chain(shellprint::prepare::apex_note(&spec, &solid))
+    {
+        eprintln!("{note}");
+    }
     let load_s = clock.elapsed().as_secs_f64();
     let opts = CheckOptions {
         input: label(&spec, args.preset.as_deref(), args.spec.as_deref()),
