@@ -59,13 +59,13 @@ pub fn run(args: PrintArgs) -> Result<ExitCode> {
     if let Some(p) = &args.settings.preview {
         output_path(p, &["png"], "--preview", args.overwrite)?;
     }
-    let (mesh, label, solid) = input_mesh(&args.shell, &profile)?;
-    let Some(up) = check_first(&mesh, solid.as_ref(), &label, &profile, &args.settings)? else {
+    let (input, label) = input_mesh(&args.shell, &profile)?;
+    let Some(up) = check_first(&input, &label, &profile, &args.settings)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
     let opts = SliceOptions::new(&profile, &overrides, label)?.with_up(up);
-    let job = run_slice(&mesh, solid.as_ref(), &opts)?;
-    drop((mesh, solid));
+    let job = run_slice(&input, &opts)?;
+    drop(input);
     if args.settings.timings {
         print_timings(&[], &job, &[]);
     }

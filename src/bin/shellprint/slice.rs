@@ -131,13 +131,10 @@ pub fn mesh_file(shell: &ShellArgs) -> Option<&Path> {
 
 /// The mesh to slice, a label for it, and the solid when it was generated
 /// (the mesh `generate` would write for the same arguments).
-pub fn input_mesh(
-    shell: &ShellArgs,
-    profile: &Profile,
-) -> Result<(Mesh, String, Option<shellprint::mesh::build::Solid>)> {
+pub fn input_mesh(shell: &ShellArgs, profile: &Profile) -> Result<(Input, String)> {
     if let Some(f) = mesh_file(shell) {
         let mesh = shellprint::mesh::io::read::load_mesh(f)?;
-        return Ok((mesh, f.display().to_string(), None));
+        return Ok((Input::Mesh(mesh), f.display().to_string()));
     }
     // The body's default tessellation (the spec's chord tolerance, coarsened
     // as needed to stay within the triangle budget), made for the profile,
@@ -157,14 +154,20 @@ pub fn input_mesh(
     {
         outln!("{note}");
     }
-    Ok((solid.mesh.clone(), label, Some(solid)))
+    Ok((Input::Shell(Box::new(solid)), label))
+}
+
+/// What is sliced: a mesh file, or a shell generated here (its mesh and
+/// the analytic body the contours are put on), each held once.
+pub enum Input {
+    Mesh(Mesh),
+    Shell(Box<shellprint::mesh::build::Solid>),
 }
 
 /// The check before slicing; `Ok(None)` when it fails and `--force` is not
 /// given (the report has been printed), else the up direction to print with.
 pub fn check_first(
-    mesh: &Mesh,
-    solid: Option<&shellprint::mesh::build::Solid>,
+    input: &Input,
     label: &str,
     profile: &Profile,
     s: &SliceSettingsArgs,
@@ -174,9 +177,9 @@ pub fn check_first(
         input: label.to_string(),
         orient,
     };
-    let report = match solid {
-        Some(solid) => check::check_solid(solid, profile, &opts)?,
-        None => check::check_mesh(mesh, None, profile, &opts)?,
+    let report = match input {
+        Input::Shell(solid) => check::check_solid(solid, profile, &opts)?,
+        Input::Mesh(mesh) => check::check_mesh(mesh, None, profile, &opts)?,
     };
     if !report.pass {
         crate::out!("{}", report.summary());
@@ -197,11 +200,7 @@ pub fn check_first(
 
 /// Slices with progress on a terminal (nothing extra when piped): a
 /// generated solid from its exact surface, any other mesh as it is.
-pub fn run_slice(
-    mesh: &Mesh,
-    solid: Option<&shellprint::mesh::build::Solid>,
-    opts: &SliceOptions,
-) -> Result<Sliced> {
+pub fn run_slice(input: &Input, opts: &SliceOptions) -> Result<Sliced> {
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(0);
         if let Ok(style) =
@@ -218,9 +217,9 @@ pub fn run_slice(
         bar.set_position(done as u64);
         bar.set_message(stage.to_string());
     };
-    let job = match solid {
-        Some(solid) => slice::slice_solid(solid, opts, &progress),
-        None => slice::slice_mesh(mesh, opts, &progress),
+    let job = match input {
+        Input::Shell(solid) => slice::slice_solid(solid, opts, &progress),
+        Input::Mesh(mesh) => slice::slice_mesh(mesh, opts, &progress),
     };
     bar.finish_and_clear();
     Ok(job?)
@@ -281,14 +280,15 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
         bail!(bad("--output", "would overwrite the input"));
     }
     let clock = std::time::Instant::now();
-    let (mesh, label, solid) = input_mesh(&args.shell, &profile)?;
+    let (input, label) = input_mesh(&args.shell, &profile)?;
     let shell_s = clock.elapsed().as_secs_f64();
-    let Some(up) = check_first(&mesh, solid.as_ref(), &label, &profile, &args.settings)? else {
+    let Some(up) = check_first(&input, &label, &profile, &args.settings)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
     let check_s = clock.elapsed().as_secs_f64() - shell_s;
     let opts = SliceOptions::new(&profile, &overrides, label)?.with_up(up);
-    let job = run_slice(&mesh, solid.as_ref(), &opts)?;
+    let job = run_slice(&input, &opts)?;
+    drop(input);
     let write_clock = std::time::Instant::now();
     slice::write_gcode(&job, &args.output)?;
     if args.settings.timings {
