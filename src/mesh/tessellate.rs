@@ -14,6 +14,9 @@ const MIN_EDGE_MM: f64 = 0.005;
 const CURVATURE_SAMPLES: usize = 4096;
 /// θ samples used to plan the rows (enough to see ribs a few degrees apart).
 const ROW_PLAN_SAMPLES: usize = 8192;
+/// Aperture samples per parallel task when planning s (a few tasks per
+/// thread, each walking the rows).
+const APERTURE_CHUNK: usize = 256;
 /// θ samples of the first, rough row plan (it only picks the rows the
 /// aperture samples are planned on).
 const ROUGH_ROW_PLAN_SAMPLES: usize = 2048;
@@ -190,18 +193,22 @@ fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool)
     let (s0, s1) = surface.s_range();
     let n = CURVATURE_SAMPLES;
     let h = (s1 - s0) / n as f64;
-    let density: Vec<f64> = (0..=n)
-        .into_par_iter()
-        .map(|k| {
-            let s = s0 + h * k as f64;
-            rows.iter()
-                .map(|&t| {
+    // Chunks of s in parallel, each visiting the rows one at a time: a
+    // surface's per-row work (θ factors, rib trains, the spines a row
+    // meets) is then done once per row and chunk, not once per sample.
+    let mut density = vec![0.0f64; n + 1];
+    density
+        .par_chunks_mut(APERTURE_CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            for &t in rows {
+                for (i, d) in chunk.iter_mut().enumerate() {
+                    let s = s0 + h * (c * APERTURE_CHUNK + i) as f64;
                     let pss = surface.plan_jet(s, t).dss;
-                    (pss.length() / (8.0 * tol)).sqrt()
-                })
-                .fold(0.0, f64::max)
-        })
-        .collect();
+                    *d = d.max((pss.length() / (8.0 * tol)).sqrt());
+                }
+            }
+        });
     // Flat stretches still get points: at least as many as a circle of the
     // same perimeter would need.
     let perimeter: f64 = rows

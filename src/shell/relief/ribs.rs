@@ -64,31 +64,37 @@ impl SWindow {
         let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - WINDOW_MEMO_BITS)) as usize;
         WINDOW_MEMO.with(|memo| {
             let mut memo = memo.borrow_mut();
-            if memo.is_empty() {
-                memo.resize(1 << WINDOW_MEMO_BITS, None);
+            let (window, slots) = &mut *memo;
+            if *window != Some(*self) {
+                // A new window (or the first): every slot starts as the
+                // value at the key it holds, so a hit is always right.
+                let empty = u64::MAX;
+                let v = self.eval(f64::from_bits(empty));
+                slots.clear();
+                slots.resize(1 << WINDOW_MEMO_BITS, (empty, v));
+                *window = Some(*self);
             }
-            if let Some((w, b, v)) = memo[slot]
-                && b == bits
-                && w == *self
-            {
+            let (key, v) = slots[slot];
+            if key == bits {
                 return v;
             }
             let v = self.eval(s);
-            memo[slot] = Some((*self, bits, v));
+            slots[slot] = (bits, v);
             v
         })
     }
 }
 
-/// Slots in the window memo: 2^11, more than a loop's columns.
-const WINDOW_MEMO_BITS: u32 = 11;
+/// Slots in the window memo: 2^12, more than twice a loop's columns (the
+/// mesher's checks also ask between columns).
+const WINDOW_MEMO_BITS: u32 = 12;
 
-/// A window, an s (its bits) and its value there.
-type WindowAt = (SWindow, u64, (f64, f64, f64));
+/// The window a thread's memo holds, and its slots: (s bits, value).
+type WindowMemo = (Option<SWindow>, Vec<(u64, (f64, f64, f64))>);
 
 thread_local! {
-    static WINDOW_MEMO: std::cell::RefCell<Vec<Option<WindowAt>>> =
-        const { std::cell::RefCell::new(Vec::new()) };
+    static WINDOW_MEMO: std::cell::RefCell<WindowMemo> =
+        const { std::cell::RefCell::new((None, Vec::new())) };
 }
 
 /// Ribs `per_turn` times per turn of θ, crests at θ = phase + j·2π/N.
