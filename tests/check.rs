@@ -1145,3 +1145,53 @@ fn generate_with_a_profile_makes_raup_printable_and_the_written_file_passes() {
     assert_eq!(out.status.code(), Some(1), "{}", stdout_of(&out));
     assert!(!kept.exists());
 }
+
+#[test]
+fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
+    // Natalina's whorls overlap and are not fused: the shell shellprint
+    // made crosses itself, which fails it; the same triangles read back from
+    // a file are a foreign mesh, whose overlapping parts print as a union.
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("natalina.stl");
+    let out = bin()
+        .args([
+            "generate",
+            "--preset",
+            "natalina",
+            "--profile",
+            "hp-mjf-color",
+        ])
+        .args(["--force", "--tolerance", "0.05", "-o"])
+        .arg(&stl)
+        .output()
+        .unwrap();
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    let fail = text
+        .lines()
+        .find(|l| l.starts_with("FAIL: ") && l.contains("triangle pairs intersect"))
+        .unwrap_or_else(|| panic!("no crossing failure in {text}"));
+    let pairs: u64 = fail["FAIL: ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(pairs > 0, "{fail}");
+    let out = bin()
+        .args(["check", "--profile", "hp-mjf-color", "--json"])
+        .arg(&stl)
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["watertight"]["self_intersections"], pairs);
+    let as_failure = |key: &str| {
+        v[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|l| l.as_str().unwrap().contains("triangle pairs intersect"))
+    };
+    assert!(as_failure("warnings"), "{v}");
+    assert!(!as_failure("failures"), "{v}");
+}

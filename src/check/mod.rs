@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 pub use crate::printer::Profile;
 use glam::DVec3;
-pub use report::Report;
+pub use report::{Origin, Report};
 
 pub use options::*;
 
@@ -31,7 +31,13 @@ pub fn check_solid(
     profile: &Profile,
     opts: &CheckOptions,
 ) -> Result<Report> {
-    check_mesh(&solid.mesh, Some(solid.normals()), profile, opts)
+    check_any(
+        &solid.mesh,
+        Some(solid.normals()),
+        profile,
+        opts,
+        Origin::Generated,
+    )
 }
 
 /// Runs every check. `exact_normals` (outward unit normals per vertex, zero
@@ -41,6 +47,16 @@ pub fn check_mesh(
     exact_normals: Option<&[DVec3]>,
     profile: &Profile,
     opts: &CheckOptions,
+) -> Result<Report> {
+    check_any(mesh, exact_normals, profile, opts, Origin::Foreign)
+}
+
+fn check_any(
+    mesh: &Mesh,
+    exact_normals: Option<&[DVec3]>,
+    profile: &Profile,
+    opts: &CheckOptions,
+    origin: Origin,
 ) -> Result<Report> {
     if mesh.triangles.is_empty() {
         return Err(Error::Geometry(format!(
@@ -124,5 +140,6 @@ pub fn check_mesh(
         fit,
         detail,
         timings,
+        origin,
     }))
 }

@@ -111,6 +111,8 @@ pub struct Report {
     pub detail: Detail,
     #[serde(skip)]
     pub timings: Timings,
+    #[serde(skip)]
+    pub origin: Origin,
 }
 
 pub struct Parts<'a> {
@@ -126,6 +128,19 @@ pub struct Parts<'a> {
     pub fit: Fit,
     pub detail: Detail,
     pub timings: Timings,
+    pub origin: Origin,
+}
+
+/// Where the checked mesh came from, which decides what crossing triangles
+/// mean.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Origin {
+    /// A file from elsewhere: overlapping parts print as their union, so
+    /// crossing triangles only warn.
+    Foreign,
+    /// A solid shellprint made: it must not cross itself, so a crossing
+    /// pair fails it.
+    Generated,
 }
 
 fn mm(v: f64) -> String {
@@ -170,10 +185,16 @@ impl Report {
                 .find(|f| f.kind == FindingKind::SelfIntersection)
                 .map(|f| format!(", first at {}", pt(f.at_mm)))
                 .unwrap_or_default();
-            warnings.push(format!(
-                "{} triangle pairs intersect{first} (overlapping parts print as their union)",
-                w.self_intersections
-            ));
+            match p.origin {
+                Origin::Foreign => warnings.push(format!(
+                    "{} triangle pairs intersect{first} (overlapping parts print as their union)",
+                    w.self_intersections
+                )),
+                Origin::Generated => failures.push(format!(
+                    "{} triangle pairs intersect{first}: the shell's whorls overlap and are not fused (a limitation of this version)",
+                    w.self_intersections
+                )),
+            }
         }
         if w.degenerate_triangles > 0 {
             warnings.push(format!("{} degenerate triangles", w.degenerate_triangles));
@@ -237,6 +258,7 @@ impl Report {
             Orient::Up(_) => "given",
         };
         Report {
+            origin: p.origin,
             schema: SCHEMA,
             input: p.opts.input.clone(),
             profile: ProfileSummary {
@@ -320,7 +342,7 @@ impl Report {
             } else {
                 defects.join(", ")
             },
-            verdict(w.ok)
+            verdict(w.ok && !(self.origin == Origin::Generated && w.self_intersections > 0))
         );
         let t = &self.thickness;
         match (t.min_mm, t.p1_mm, t.p5_mm, t.p50_mm) {
