@@ -320,7 +320,7 @@ fn locate_edges(mesh: &Mesh) -> (Vec<Finding>, (usize, Vec<u32>)) {
 }
 
 /// Shell label per face from a union–find over vertices.
-fn vertex_shell_labels(mesh: &Mesh) -> (usize, Vec<u32>) {
+pub(crate) fn vertex_shell_labels(mesh: &Mesh) -> (usize, Vec<u32>) {
     let mut parent: Vec<u32> = (0..mesh.positions.len() as u32).collect();
     fn find(p: &mut [u32], mut x: u32) -> u32 {
         while p[x as usize] != x {

@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod bvh;
+pub mod fuse;
 pub mod intersect;
 pub mod io;
 pub mod tessellate;

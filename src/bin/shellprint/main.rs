@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 mod check;
 mod colour_args;
+mod fuse;
 mod generate;
 mod out;
 mod pattern;
@@ -39,6 +40,8 @@ enum Command {
     Ports,
     /// Check printability against a printer profile (exit 0 pass, 1 fail, 2 bad input).
     Check(check::CheckArgs),
+    /// Unite the overlapping closed parts of an STL/3MF file into one solid.
+    Fuse(fuse::FuseArgs),
     /// Simulate a pigmentation pattern and write it as a PNG.
     Pattern(pattern::PatternArgs),
     /// Draw a shell (with its pattern) or a mesh file as a PNG.
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
         Command::Send(args) => send::run(*args),
         Command::Ports => send::ports(),
         Command::Check(args) => check::run(&args),
+        Command::Fuse(args) => fuse::run(&args),
         Command::Pattern(args) => pattern::run(args),
         Command::Preview(args) => preview::run(&args),
         Command::Slice(args) => slice::run(&args),

@@ -1,0 +1,243 @@
+//! Fusing overlapping closed parts (`shellprint::mesh::fuse`, `shellprint
+//! fuse`): known answers for the union's volume, and the project's own
+//! watertight and self-intersection checks (not the boolean's) on the result.
+
+use glam::DVec3;
+use shellprint::check::{self, CheckOptions};
+use shellprint::mesh::Mesh;
+use shellprint::mesh::fuse::unite_parts;
+use std::collections::HashMap;
+use std::process::Command;
+
+/// An axis-aligned box, outward.
+fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
+    let c = |i: u32| {
+        DVec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        )
+    };
+    let positions = (0..8).map(c).collect();
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    Mesh::new(positions, triangles)
+}
+
+/// A sphere of radius `r` at `centre`: the icosahedron subdivided
+/// `levels` times, outward.
+fn sphere(levels: u32, r: f64, centre: DVec3) -> Mesh {
+    let g = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut pos: Vec<DVec3> = [
+        (-1.0, g, 0.0),
+        (1.0, g, 0.0),
+        (-1.0, -g, 0.0),
+        (1.0, -g, 0.0),
+        (0.0, -1.0, g),
+        (0.0, 1.0, g),
+        (0.0, -1.0, -g),
+        (0.0, 1.0, -g),
+        (g, 0.0, -1.0),
+        (g, 0.0, 1.0),
+        (-g, 0.0, -1.0),
+        (-g, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
+    .collect();
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut next = Vec::with_capacity(tris.len() * 4);
+        let mut m = |a: u32, b: u32, pos: &mut Vec<DVec3>| {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                pos.push(((pos[a as usize] + pos[b as usize]) * 0.5).normalize());
+                pos.len() as u32 - 1
+            })
+        };
+        for [a, b, c] in tris {
+            let (ab, bc, ca) = (m(a, b, &mut pos), m(b, c, &mut pos), m(c, a, &mut pos));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        tris = next;
+    }
+    Mesh::new(pos.into_iter().map(|p| p * r + centre).collect(), tris)
+}
+
+fn joined(parts: &[Mesh]) -> Mesh {
+    let mut m = parts[0].clone();
+    for p in &parts[1..] {
+        m.append(p);
+    }
+    m
+}
+
+/// The project's own check of a fused mesh: one closed, outward shell with
+/// no crossing triangles.
+fn assert_one_clean_solid(m: &Mesh) {
+    let r = check::check_mesh(
+        m,
+        None,
+        &shellprint::printer::load("fdm-pla-0.4").unwrap(),
+        &CheckOptions::new("fused"),
+    )
+    .unwrap();
+    let w = &r.watertight;
+    assert!(w.ok, "{}", r.summary());
+    assert_eq!(w.shells, 1, "{}", r.summary());
+    assert_eq!(w.self_intersections, 0, "{}", r.summary());
+    assert_eq!(w.inward_shells, 0);
+}
+
+#[test]
+fn two_overlapping_boxes_unite_to_the_exact_volume() {
+    // 10 mm cubes overlapping in a 6 × 7 × 8 box: 2000 − 336 = 1664 mm³.
+    let a = cuboid(DVec3::ZERO, DVec3::splat(10.0));
+    let b = cuboid(DVec3::new(4.0, 3.0, 2.0), DVec3::new(14.0, 13.0, 12.0));
+    let both = joined(&[a, b]);
+    let f = unite_parts(&both).unwrap();
+    assert_eq!(f.parts, 2);
+    let v = f.mesh.signed_volume();
+    assert!((v - 1664.0).abs() < 1e-6 * 1664.0, "{v}");
+    assert_one_clean_solid(&f.mesh);
+}
+
+#[test]
+fn two_overlapping_spheres_unite_to_the_closed_form_volume() {
+    // Spheres of radius r, centres d apart: 2·(4/3)πr³ less the lens
+    // π(4r + d)(2r − d)²/12 they share.
+    let (r, d) = (10.0, 12.0);
+    let a = sphere(5, r, DVec3::ZERO);
+    let b = sphere(5, r, DVec3::new(d, 0.5, 0.25));
+    let d = DVec3::new(d, 0.5, 0.25).length();
+    let exact = 2.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+        - std::f64::consts::PI * (4.0 * r + d) * (2.0 * r - d).powi(2) / 12.0;
+    let both = joined(&[a, b]);
+    let before = both.signed_volume();
+    let f = unite_parts(&both).unwrap();
+    let v = f.mesh.signed_volume();
+    assert!((v - exact).abs() < 0.005 * exact, "{v} vs {exact}");
+    // The overlap really was removed: the two parts summed are far more.
+    assert!(before > 1.1 * exact, "{before}");
+    assert_one_clean_solid(&f.mesh);
+}
+
+#[test]
+fn a_disjoint_part_stays_and_a_part_inside_another_disappears() {
+    let big = cuboid(DVec3::ZERO, DVec3::splat(10.0));
+    let inside = cuboid(DVec3::splat(2.0), DVec3::splat(4.0));
+    let apart = cuboid(DVec3::splat(20.0), DVec3::splat(21.0));
+    let f = unite_parts(&joined(&[big, inside, apart])).unwrap();
+    let v = f.mesh.signed_volume();
+    assert!((v - 1001.0).abs() < 1e-6 * 1001.0, "{v}");
+    let r = check::check_mesh(
+        &f.mesh,
+        None,
+        &shellprint::printer::load("fdm-pla-0.4").unwrap(),
+        &CheckOptions::new("fused"),
+    )
+    .unwrap();
+    assert_eq!(r.watertight.shells, 2, "{}", r.summary());
+    assert_eq!(r.watertight.self_intersections, 0);
+}
+
+#[test]
+fn open_parts_and_voids_are_refused_by_name() {
+    let mut open = cuboid(DVec3::ZERO, DVec3::ONE);
+    open.triangles.pop();
+    let e = unite_parts(&open).unwrap_err().to_string();
+    assert!(e.contains("3 open"), "{e}");
+    let mut void = cuboid(DVec3::splat(2.0), DVec3::splat(4.0));
+    void.flip();
+    let e = unite_parts(&joined(&[cuboid(DVec3::ZERO, DVec3::splat(10.0)), void]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("inward shell"), "{e}");
+}
+
+#[test]
+fn the_command_writes_one_solid_and_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("two.stl");
+    let a = cuboid(DVec3::ZERO, DVec3::splat(10.0));
+    let b = cuboid(DVec3::new(4.0, 3.0, 2.0), DVec3::new(14.0, 13.0, 12.0));
+    shellprint::mesh::io::stl::write_stl(&joined(&[a, b]), &input).unwrap();
+    let out = dir.path().join("one.stl");
+    let bin = || Command::new(env!("CARGO_BIN_EXE_shellprint"));
+    let run = bin()
+        .arg("fuse")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{text}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(text.contains("2 parts"), "{text}");
+    let fused = shellprint::mesh::io::read::load_mesh(&out).unwrap();
+    assert!((fused.signed_volume() - 1664.0).abs() < 1e-3);
+    // An existing output is kept unless --overwrite.
+    let again = bin()
+        .arg("fuse")
+        .arg(&input)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(again.status.code(), Some(2));
+    // An open mesh: exit 2, the file named, nothing written.
+    let mut open = cuboid(DVec3::ZERO, DVec3::ONE);
+    open.triangles.pop();
+    let bad = dir.path().join("open.stl");
+    shellprint::mesh::io::stl::write_stl(&open, &bad).unwrap();
+    let none = dir.path().join("none.stl");
+    let run = bin()
+        .arg("fuse")
+        .arg(&bad)
+        .arg("-o")
+        .arg(&none)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    assert!(err.contains("open.stl") && err.contains("open"), "{err}");
+    assert!(!none.exists());
+}
