@@ -20,8 +20,9 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 /// Most triangles a mesh may have to be fused (the boolean holds several
-/// copies of its input and output).
-pub const MAX_FUSE_TRIANGLES: usize = 20_000_000;
+/// copies of its input and output: about 1.1 KB a triangle at its peak,
+/// 3 GB for 2.6 M).
+pub const MAX_FUSE_TRIANGLES: usize = 4_000_000;
 
 /// The union and what it took.
 #[derive(Debug, Clone)]
