@@ -6,8 +6,10 @@ use glam::DVec3;
 use shellprint::check::{self, CheckOptions};
 use shellprint::mesh::Mesh;
 use shellprint::mesh::fuse::unite_parts;
-use std::collections::HashMap;
 use std::process::Command;
+
+mod shapes;
+use shapes::{icosphere, scaled};
 
 /// An axis-aligned box, outward.
 fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
@@ -36,65 +38,9 @@ fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
     Mesh::new(positions, triangles)
 }
 
-/// A sphere of radius `r` at `centre`: the icosahedron subdivided
-/// `levels` times, outward.
+/// A sphere of radius `r` at `centre` (an icosphere), outward.
 fn sphere(levels: u32, r: f64, centre: DVec3) -> Mesh {
-    let g = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut pos: Vec<DVec3> = [
-        (-1.0, g, 0.0),
-        (1.0, g, 0.0),
-        (-1.0, -g, 0.0),
-        (1.0, -g, 0.0),
-        (0.0, -1.0, g),
-        (0.0, 1.0, g),
-        (0.0, -1.0, -g),
-        (0.0, 1.0, -g),
-        (g, 0.0, -1.0),
-        (g, 0.0, 1.0),
-        (-g, 0.0, -1.0),
-        (-g, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
-    .collect();
-    let mut tris: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut next = Vec::with_capacity(tris.len() * 4);
-        let mut m = |a: u32, b: u32, pos: &mut Vec<DVec3>| {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                pos.push(((pos[a as usize] + pos[b as usize]) * 0.5).normalize());
-                pos.len() as u32 - 1
-            })
-        };
-        for [a, b, c] in tris {
-            let (ab, bc, ca) = (m(a, b, &mut pos), m(b, c, &mut pos), m(c, a, &mut pos));
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        tris = next;
-    }
-    Mesh::new(pos.into_iter().map(|p| p * r + centre).collect(), tris)
+    scaled(icosphere(levels), r, centre)
 }
 
 fn joined(parts: &[Mesh]) -> Mesh {
