@@ -58,8 +58,10 @@ pub fn hatch(region: &Shapes, spacing_mm: f64, angle_rad: f64, max_lines: usize)
             let dir = if nb > na { -1 } else { 1 };
             let (e_lo, e_hi) = (na.min(nb), na.max(nb));
             // Half-open in the normal: a line through a vertex counts the
-            // edges on one side of it only.
-            let mut k = ((e_lo / spacing).ceil() as i64).max(k0);
+            // edges on one side of it only. The test below decides, on the
+            // same products k·spacing for every edge; the start is one line
+            // early so rounding in the division cannot skip a line.
+            let mut k = ((e_lo / spacing).ceil() as i64 - 1).max(k0);
             while k <= k1 && offset(k) < e_hi {
                 let o = offset(k);
                 if o >= e_lo {

@@ -34,16 +34,24 @@ pub fn run(args: &FuseArgs) -> Result<ExitCode> {
         .with_context(|| args.input.display().to_string())?;
     let fuse_s = clock.elapsed().as_secs_f64();
     shellprint::mesh::io::stl::write_stl(&fused.mesh, &args.output)?;
-    outln!(
-        "{}: {} part{} ({} triangles) united into {} triangles, volume {:.1} mm³ → {} ({:.2} s)",
-        args.input.display(),
-        fused.parts,
-        if fused.parts == 1 { "" } else { "s" },
-        fused.triangles_in,
-        fused.mesh.triangles.len(),
-        fused.mesh.signed_volume(),
-        args.output.display(),
-        fuse_s
-    );
+    if fused.parts == 1 {
+        outln!(
+            "{}: one part ({} triangles), nothing to unite; written as it is → {}",
+            args.input.display(),
+            fused.triangles_in,
+            args.output.display()
+        );
+    } else {
+        outln!(
+            "{}: {} parts ({} triangles) united into {} triangles, volume {:.1} mm³ → {} ({:.2} s)",
+            args.input.display(),
+            fused.parts,
+            fused.triangles_in,
+            fused.mesh.triangles.len(),
+            fused.mesh.signed_volume(),
+            args.output.display(),
+            fuse_s
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
