@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::Command;
 
 mod shapes;
-use shapes::{icosphere, scaled};
+use shapes::{cuboid, icosphere, scaled};
 
 /// Hollow sphere: outer radius `r_out`, wall `t`, inner wall facing the cavity.
 fn spherical_shell(r_out: f64, t: f64, levels: u32) -> Mesh {
@@ -217,29 +217,7 @@ fn auto_orientation_turns_the_cone_onto_its_base_and_reports_both() {
 fn auto_orientation_ties_go_to_the_lower_part() {
     // A 10 × 20 × 60 box has no overhang in any axis orientation: lowest is
     // lying on its largest face (height 10, along x).
-    let mut m = Mesh::default();
-    let s = DVec3::new(10.0, 20.0, 60.0);
-    for i in 0..8u32 {
-        m.positions.push(DVec3::new(
-            (i & 1) as f64 * s.x,
-            ((i >> 1) & 1) as f64 * s.y,
-            ((i >> 2) & 1) as f64 * s.z,
-        ));
-    }
-    m.triangles = vec![
-        [0, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ];
+    let m = cuboid(DVec3::ZERO, DVec3::new(10.0, 20.0, 60.0));
     assert!(m.signed_volume() > 0.0);
     let rep = run_check(&m, &load("fdm-pla-0.4"), Orient::Auto);
     assert!(rep.watertight.ok);

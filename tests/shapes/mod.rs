@@ -72,3 +72,30 @@ pub fn scaled(mut m: Mesh, r: f64, centre: DVec3) -> Mesh {
     }
     m
 }
+
+/// An axis-aligned box, outward.
+pub fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
+    let c = |i: u32| {
+        DVec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        )
+    };
+    let positions = (0..8).map(c).collect();
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    Mesh::new(positions, triangles)
+}
