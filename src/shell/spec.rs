@@ -9,7 +9,7 @@ use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed}
 use crate::shell::models::nodules::{Nodules, TorusRidges};
 use crate::shell::models::raup::Raup;
 use crate::shell::models::torus::ModifiedTorus;
-use crate::shell::relief::combine::{Product, ScaledHeight, Sum, ThetaFade};
+use crate::shell::relief::combine::{Sum, ThetaFade};
 use crate::shell::relief::fold::{FoldLimit, fold_limit};
 use crate::shell::relief::pattern::pattern_grid;
 use crate::shell::relief::spec::{ApertureAxis, ReliefSpec};
@@ -395,12 +395,12 @@ impl ShellSpec {
                 let built = relief.build(model.clone(), 1.0 / scale, axis, grid.clone())?;
                 limit = fold_limit(
                     model.as_ref(),
-                    built.height.as_ref(),
+                    &built.scaled(1.0, ThetaFade::NONE),
                     outward,
                     &built.fold_samples,
                 );
                 let lowered: Box<dyn HeightSource> =
-                    Box::new(ScaledHeight(built.height, limit.scale));
+                    Box::new(built.scaled(limit.scale, ThetaFade::NONE));
                 scale = size_of(Some(lowered))?;
             }
         }
@@ -443,8 +443,7 @@ impl ShellSpec {
                         limit.at.1 / TAU
                     ));
                 }
-                let lowered = ScaledHeight(built.height, limit.scale);
-                Some(Box::new(Product(lowered, fade)) as Box<dyn HeightSource>)
+                Some(Box::new(built.scaled(limit.scale, fade)) as Box<dyn HeightSource>)
             }
         };
         Ok(ShellSurfaces {

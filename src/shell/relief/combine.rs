@@ -2,7 +2,7 @@
 //! for heights given at the lip.
 
 use crate::shell::relief::{HeightJet, HeightSource};
-use crate::shell::surface::{Growth, Surface};
+use crate::shell::surface::Surface;
 use std::sync::Arc;
 
 impl std::ops::Add for HeightJet {
@@ -135,37 +135,88 @@ impl HeightSource for ThetaFade {
     }
 }
 
-/// A height given at the lip that grows with the shell: h(s, θ) ·
-/// g(θ)/g(θ_lip), g the surface's growth factor, so relief keeps its
-/// proportions on every whorl.
-pub struct LipGrown<H> {
-    pub inner: H,
+/// The growth of the shell since the lip, g(θ)/g(θ_lip) with g the
+/// surface's growth factor: relief given at the lip keeps its proportions
+/// on every whorl.
+#[derive(Clone)]
+pub struct LipGrowth {
     pub surface: Arc<dyn Surface>,
     /// 1 / g(θ_lip).
     pub inv_lip_growth: f64,
 }
 
-impl<H: HeightSource> LipGrown<H> {
-    pub fn new(inner: H, surface: Arc<dyn Surface>) -> LipGrown<H> {
+impl LipGrowth {
+    pub fn new(surface: Arc<dyn Surface>) -> LipGrowth {
         let lip = surface.growth(surface.theta_range().1).factor;
-        LipGrown {
-            inner,
+        LipGrowth {
             surface,
             inv_lip_growth: 1.0 / lip,
         }
     }
 }
 
-impl<H: HeightSource> HeightSource for LipGrown<H> {
+impl ThetaFade {
+    /// No fade: the factor 1 everywhere.
+    pub const NONE: ThetaFade = ThetaFade {
+        start: None,
+        end: None,
+    };
+}
+
+/// A height times a factor of θ alone — the growth since the lip, a scale
+/// (the fold limit's) and the fades where caps cut the shell — applied as
+/// one jet: the mesher asks for every point, and three wrappers each
+/// multiplying a whole jet cost more than the height beneath them.
+pub struct ThetaScaled {
+    pub inner: Arc<dyn HeightSource>,
+    pub growth: Option<LipGrowth>,
+    pub scale: f64,
+    pub fade: ThetaFade,
+}
+
+impl ThetaScaled {
+    /// The factor f(θ) and its first two derivatives.
+    fn factor(&self, theta: f64) -> (f64, f64, f64) {
+        let fade = self.fade.height(0.0, theta);
+        let (g, dg, ddg) = match &self.growth {
+            Some(l) => {
+                let g = l.surface.growth(theta);
+                let k = l.inv_lip_growth;
+                (g.factor * k, g.dtheta * k, g.dthetatheta * k)
+            }
+            None => (1.0, 0.0, 0.0),
+        };
+        let k = self.scale;
+        (
+            k * fade.h * g,
+            k * (fade.dtheta * g + fade.h * dg),
+            k * (fade.dthetatheta * g + 2.0 * fade.dtheta * dg + fade.h * ddg),
+        )
+    }
+}
+
+impl HeightSource for ThetaScaled {
     fn height(&self, s: f64, theta: f64) -> HeightJet {
-        let g: Growth = self.surface.growth(theta);
-        self.inner
-            .height(s, theta)
-            .times_growth(g)
-            .scaled(self.inv_lip_growth)
+        let (f, df, ddf) = self.factor(theta);
+        if (f, df, ddf) == (0.0, 0.0, 0.0) {
+            return HeightJet::default();
+        }
+        let h = self.inner.height(s, theta);
+        HeightJet {
+            h: h.h * f,
+            ds: h.ds * f,
+            dtheta: h.dtheta * f + h.h * df,
+            dss: h.dss * f,
+            dstheta: h.dstheta * f + h.ds * df,
+            dthetatheta: h.dthetatheta * f + 2.0 * h.dtheta * df + h.h * ddf,
+        }
     }
     fn value(&self, s: f64, theta: f64) -> f64 {
-        self.surface.growth(theta).factor * self.inner.value(s, theta) * self.inv_lip_growth
+        let f = self.factor(theta).0;
+        if f == 0.0 {
+            return 0.0;
+        }
+        self.inner.value(s, theta) * f
     }
 }
 

@@ -8,7 +8,7 @@
 //! shrink with the shell towards the apex as real relief does.
 
 use crate::error::{Error, Result};
-use crate::shell::relief::combine::{LipGrown, Product, Sum};
+use crate::shell::relief::combine::{LipGrowth, Product, Sum, ThetaFade, ThetaScaled};
 use crate::shell::relief::grid::GridField;
 use crate::shell::relief::pattern::{Shaping, Species, grid_peaks};
 use crate::shell::relief::ribs::{Ribs, SWindow, power_for_half_width};
@@ -174,11 +174,26 @@ pub struct ApertureAxis {
 /// A relief built over one surface: its height (in that surface's units)
 /// and where its fold is checked.
 pub struct BuiltRelief {
-    pub height: Box<dyn HeightSource>,
+    /// The height as given at the lip (before growth, scale and fades).
+    pub height: Arc<dyn HeightSource>,
+    /// Some when the relief grows with the shell (`grow`).
+    pub growth: Option<LipGrowth>,
     pub fold_samples: Vec<(f64, f64)>,
     pub spine_count: usize,
     /// Spines whose sharpness or height was lowered to print.
     pub blunted: usize,
+}
+
+impl BuiltRelief {
+    /// The height grown with the shell, times `scale`, faded by `fade`.
+    pub fn scaled(&self, scale: f64, fade: ThetaFade) -> ThetaScaled {
+        ThetaScaled {
+            inner: self.height.clone(),
+            growth: self.growth.clone(),
+            scale,
+            fade,
+        }
+    }
 }
 
 fn check(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
@@ -521,11 +536,9 @@ impl ReliefSpec {
                 height = Box::new(Sum(vec![height, Box::new(raised)]));
             }
         }
-        if self.grow {
-            height = Box::new(LipGrown::new(height, surface));
-        }
         Ok(BuiltRelief {
-            height,
+            height: Arc::from(height),
+            growth: self.grow.then(|| LipGrowth::new(surface)),
             fold_samples,
             spine_count,
             blunted: blunted_count,
