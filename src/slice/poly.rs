@@ -1,7 +1,8 @@
 //! 2-D polygons of a layer on an integer grid, and the polygon operations
 //! the slicer needs (union with the positive fill rule, difference,
-//! intersection, offsets, clipping open lines), all done by `i_overlay`:
-//! no clipping or offsetting is written here.
+//! intersection, offsets, clipping open paths), all done by `i_overlay`:
+//! no clipping or offsetting is written here. (Straight infill lines are
+//! hatched by scan lines, `slice::hatch`, as slicers do.)
 //!
 //! Coordinates are integers of [`UNIT_MM`] (0.1 µm): far below any tolerance
 //! the slicer works to, and a 250 mm bed stays within 2.5·10⁶ units, well
@@ -234,7 +235,9 @@ pub fn opening(shapes: &[Shape], radius_mm: f64) -> Shapes {
     offset(&offset(shapes, -radius_mm), radius_mm)
 }
 
-/// The parts of open `lines` inside `shapes`.
+/// The parts of open `lines` inside `shapes`: the general clipping that
+/// `slice::hatch` is tested against (the slicer itself hatches).
+#[cfg(test)]
 pub fn clip_lines(shapes: &[Shape], lines: &[[Point; 2]]) -> Vec<Path> {
     if shapes.is_empty() || lines.is_empty() {
         return Vec::new();

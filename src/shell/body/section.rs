@@ -305,13 +305,13 @@ pub(super) fn loop_plane_normal(base: &dyn Surface, theta: f64) -> DVec3 {
         .normalize_or_zero()
 }
 
-/// The chord of `surface`'s open aperture at θ.
 /// The chord's ends at θ: the aperture's s-end point, then its s-start.
 fn chord_ends(surface: &dyn Surface, theta: f64) -> (DVec3, DVec3) {
     let (s0, s1) = surface.s_range();
     (surface.point(s1, theta), surface.point(s0, theta))
 }
 
+/// The chord of `surface`'s open aperture at θ.
 fn chord_of(surface: &dyn Surface, theta: f64, plane_normal: DVec3) -> Chord {
     let (s0, s1) = surface.s_range();
     let (a, b) = chord_ends(surface, theta);

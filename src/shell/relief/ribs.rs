@@ -57,29 +57,25 @@ impl SWindow {
 
     /// [`SWindow::eval`] through this thread's memo: the mesher's rows
     /// share their columns' s, so each window value is an exp computed once
-    /// per column rather than once per vertex.
+    /// per column rather than once per vertex. A slot holds its window too,
+    /// so shells evaluated side by side on one thread cannot mix values.
     fn eval_memo(&self, s: f64) -> (f64, f64, f64) {
         let bits = s.to_bits();
         // Fibonacci hashing of the bits picks the slot.
         let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - WINDOW_MEMO_BITS)) as usize;
         WINDOW_MEMO.with(|memo| {
             let mut memo = memo.borrow_mut();
-            let (window, slots) = &mut *memo;
-            if *window != Some(*self) {
-                // A new window (or the first): every slot starts as the
-                // value at the key it holds, so a hit is always right.
-                let empty = u64::MAX;
-                let v = self.eval(f64::from_bits(empty));
-                slots.clear();
-                slots.resize(1 << WINDOW_MEMO_BITS, (empty, v));
-                *window = Some(*self);
+            if memo.is_empty() {
+                memo.resize(1 << WINDOW_MEMO_BITS, None);
             }
-            let (key, v) = slots[slot];
-            if key == bits {
+            if let Some((w, b, v)) = memo[slot]
+                && b == bits
+                && w == *self
+            {
                 return v;
             }
             let v = self.eval(s);
-            slots[slot] = (bits, v);
+            memo[slot] = Some((*self, bits, v));
             v
         })
     }
@@ -89,12 +85,12 @@ impl SWindow {
 /// mesher's checks also ask between columns).
 const WINDOW_MEMO_BITS: u32 = 12;
 
-/// The window a thread's memo holds, and its slots: (s bits, value).
-type WindowMemo = (Option<SWindow>, Vec<(u64, (f64, f64, f64))>);
+/// A window, an s (its bits) and its value there.
+type WindowAt = (SWindow, u64, (f64, f64, f64));
 
 thread_local! {
-    static WINDOW_MEMO: std::cell::RefCell<WindowMemo> =
-        const { std::cell::RefCell::new((None, Vec::new())) };
+    static WINDOW_MEMO: std::cell::RefCell<Vec<Option<WindowAt>>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// Ribs `per_turn` times per turn of θ, crests at θ = phase + j·2π/N.
