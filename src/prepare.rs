@@ -86,6 +86,19 @@ pub fn apex_note(spec: &ShellSpec, solid: &Solid) -> Option<String> {
     })
 }
 
+/// Every line saying what making the shell changed: `fit_notes` (from
+/// [`fit_to_profile`]), where the spire was cut, and what building the
+/// surfaces changed (relief lowered, spines blunted). `generate`, `check`
+/// and `slice` print the same lines.
+pub fn build_notes(fit_notes: &[String], spec: &ShellSpec, solid: &Solid) -> Vec<String> {
+    fit_notes
+        .iter()
+        .cloned()
+        .chain(apex_note(spec, solid))
+        .chain(solid.body.notes().iter().cloned())
+        .collect()
+}
+
 /// What to do when the check fails.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Policy {

@@ -14,36 +14,11 @@ use std::time::{Duration, Instant};
 
 // ----- meshes --------------------------------------------------------------
 
-/// An axis-aligned box with outward triangles.
-fn cuboid(lo: DVec3, hi: DVec3) -> Mesh {
-    let p = |i: usize| {
-        DVec3::new(
-            if i & 1 == 0 { lo.x } else { hi.x },
-            if i & 2 == 0 { lo.y } else { hi.y },
-            if i & 4 == 0 { lo.z } else { hi.z },
-        )
-    };
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut t = Vec::new();
-    for q in quads {
-        t.push([q[0], q[1], q[2]]);
-        t.push([q[0], q[2], q[3]]);
-    }
-    Mesh::new((0..8).map(p).collect(), t)
-}
+mod shapes;
+use shapes::cuboid;
 
 fn merge(mut a: Mesh, b: &Mesh) -> Mesh {
-    let off = a.positions.len() as u32;
-    a.positions.extend(&b.positions);
-    a.triangles
-        .extend(b.triangles.iter().map(|t| t.map(|v| v + off)));
+    a.append(b);
     a
 }
 

@@ -303,6 +303,13 @@ impl Report {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
     }
 
+    /// Whether the mesh itself passes: watertight, and for a shell made here
+    /// also free of crossing triangles (the same rule as the failures).
+    fn mesh_ok(&self) -> bool {
+        let w = &self.watertight;
+        w.ok && !(self.origin == Origin::Generated && w.self_intersections > 0)
+    }
+
     /// A few lines for the terminal.
     pub fn summary(&self) -> String {
         let mut s = String::new();
@@ -342,7 +349,7 @@ impl Report {
             } else {
                 defects.join(", ")
             },
-            verdict(w.ok && !(self.origin == Origin::Generated && w.self_intersections > 0))
+            verdict(self.mesh_ok())
         );
         let t = &self.thickness;
         match (t.min_mm, t.p1_mm, t.p5_mm, t.p50_mm) {

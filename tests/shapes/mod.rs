@@ -1,5 +1,8 @@
 //! Test shapes shared by the test crates that `mod shapes;` them.
 
+// Each test crate uses some of them.
+#![allow(dead_code)]
+
 use glam::DVec3;
 use shellprint::mesh::Mesh;
 use std::collections::HashMap;

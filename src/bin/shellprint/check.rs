@@ -141,11 +141,8 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
     };
     let (spec, notes) = shellprint::prepare::fit_to_profile(spec, &profile, fit)?;
     let solid = shellprint::prepare::build(&spec)?;
-    for note in notes
-        .iter()
-        .cloned()
-        .chain(shellprint::prepare::apex_note(&spec, &solid))
-    {
+    // On stderr: stdout may be the JSON report.
+    for note in shellprint::prepare::build_notes(&notes, &spec, &solid) {
         eprintln!("{note}");
     }
     let load_s = clock.elapsed().as_secs_f64();

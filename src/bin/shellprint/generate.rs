@@ -178,11 +178,7 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
     };
     let started = Instant::now();
     let solid = prepare::build(&spec)?;
-    for note in fit_notes
-        .iter()
-        .chain(prepare::apex_note(&spec, &solid).as_ref())
-        .chain(solid.body.notes())
-    {
+    for note in prepare::build_notes(&fit_notes, &spec, &solid) {
         outln!("{note}");
     }
     let mut profile = None;

@@ -147,11 +147,7 @@ pub fn input_mesh(shell: &ShellArgs, profile: &Profile) -> Result<(Input, String
     };
     let label = shellprint::prepare::label(&spec, &what);
     let solid = shellprint::prepare::build(&spec)?;
-    for note in notes
-        .iter()
-        .chain(shellprint::prepare::apex_note(&spec, &solid).as_ref())
-        .chain(solid.body.notes())
-    {
+    for note in shellprint::prepare::build_notes(&notes, &spec, &solid) {
         outln!("{note}");
     }
     Ok((Input::Shell(Box::new(solid)), label))
