@@ -115,14 +115,16 @@ fn the_command_writes_one_solid_and_refuses_bad_input() {
     let b = cuboid(DVec3::new(4.0, 3.0, 2.0), DVec3::new(14.0, 13.0, 12.0));
     shellprint::mesh::io::stl::write_stl(&joined(&[a, b]), &input).unwrap();
     let out = dir.path().join("one.stl");
-    let bin = || Command::new(env!("CARGO_BIN_EXE_shellprint"));
-    let run = bin()
-        .arg("fuse")
-        .arg(&input)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let fuse = |from: &std::path::Path, to: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_shellprint"))
+            .arg("fuse")
+            .arg(from)
+            .arg("-o")
+            .arg(to)
+            .output()
+            .unwrap()
+    };
+    let run = fuse(&input, &out);
     let text = String::from_utf8_lossy(&run.stdout);
     assert_eq!(
         run.status.code(),
@@ -134,13 +136,7 @@ fn the_command_writes_one_solid_and_refuses_bad_input() {
     let fused = shellprint::mesh::io::read::load_mesh(&out).unwrap();
     assert!((fused.signed_volume() - 1664.0).abs() < 1e-3);
     // An existing output is kept unless --overwrite.
-    let again = bin()
-        .arg("fuse")
-        .arg(&input)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let again = fuse(&input, &out);
     assert_eq!(again.status.code(), Some(2));
     // An open mesh: exit 2, the file named, nothing written.
     let mut open = cuboid(DVec3::ZERO, DVec3::ONE);
@@ -148,13 +144,7 @@ fn the_command_writes_one_solid_and_refuses_bad_input() {
     let bad = dir.path().join("open.stl");
     shellprint::mesh::io::stl::write_stl(&open, &bad).unwrap();
     let none = dir.path().join("none.stl");
-    let run = bin()
-        .arg("fuse")
-        .arg(&bad)
-        .arg("-o")
-        .arg(&none)
-        .output()
-        .unwrap();
+    let run = fuse(&bad, &none);
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{err}");
     assert!(err.contains("open.stl") && err.contains("open"), "{err}");
