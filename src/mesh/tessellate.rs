@@ -10,10 +10,17 @@ use rayon::prelude::*;
 /// Shortest edge the θ-step planning assumes, in mm; keeps a zero-radius
 /// apex from asking for infinitely many rows.
 const MIN_EDGE_MM: f64 = 0.005;
-/// Fine samples used to measure curvature along the aperture.
-const CURVATURE_SAMPLES: usize = 4096;
-/// θ samples used to plan the rows (enough to see ribs a few degrees apart).
-const ROW_PLAN_SAMPLES: usize = 8192;
+/// Fine samples used to measure curvature along the aperture: ten or more
+/// per interval of a loop of 200 points (4096 gave the same columns on the
+/// bare presets and every preset's edges within the tolerance either way,
+/// at half the cost of planning a relieved wall).
+const CURVATURE_SAMPLES: usize = 2048;
+/// θ samples per turn used to plan the rows: a rib 6° wide is seen by 17
+/// (ribs and nodules are given per turn, so the planner's resolution is an
+/// angle), within [`ROW_PLAN_SAMPLES_MIN`, `ROW_PLAN_SAMPLES_MAX`].
+const ROW_PLAN_SAMPLES_PER_TURN: f64 = 1024.0;
+const ROW_PLAN_SAMPLES_MIN: usize = 4096;
+const ROW_PLAN_SAMPLES_MAX: usize = 8192;
 /// Aperture samples per parallel task when planning s (a few tasks per
 /// thread, each walking the rows).
 const APERTURE_CHUNK: usize = 256;
@@ -131,7 +138,9 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
         loop_len,
         (t0, t1),
         opts.chord_tol_mm,
-        ROW_PLAN_SAMPLES,
+        ((t1 - t0) / std::f64::consts::TAU * ROW_PLAN_SAMPLES_PER_TURN)
+            .ceil()
+            .clamp(ROW_PLAN_SAMPLES_MIN as f64, ROW_PLAN_SAMPLES_MAX as f64) as usize,
     )?;
 
     // The outer wall alone: two triangles per grid point (the solid adds
@@ -212,9 +221,9 @@ fn aperture_samples(surface: &dyn Surface, rows: &[f64], tol: f64, closed: bool)
     // Flat stretches still get points: at least as many as a circle of the
     // same perimeter would need.
     let perimeter: f64 = rows
-        .iter()
+        .par_iter()
         .map(|&t| crate::shell::surface::aperture_perimeter(surface, t, 512))
-        .fold(0.0, f64::max);
+        .reduce(|| 0.0, f64::max);
     let floor = if perimeter > 0.0 {
         let kappa = std::f64::consts::TAU / perimeter;
         (kappa / (8.0 * tol)).sqrt() * perimeter / (s1 - s0)

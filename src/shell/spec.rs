@@ -10,10 +10,10 @@ use crate::shell::models::nodules::{Nodules, TorusRidges};
 use crate::shell::models::raup::Raup;
 use crate::shell::models::torus::ModifiedTorus;
 use crate::shell::relief::combine::{Sum, ThetaFade};
-use crate::shell::relief::fold::{FoldLimit, fold_limit};
+use crate::shell::relief::fold::{FoldLimit, FoldSamples};
 use crate::shell::relief::pattern::pattern_grid;
 use crate::shell::relief::spec::{ApertureAxis, ReliefSpec};
-use crate::shell::relief::{Displaced, Grown, HeightSource};
+use crate::shell::relief::{Displaced, Grown, HeightSource, unit_normal};
 use crate::shell::surface::{Scaled, Surface, outward_sign};
 use crate::tolerances::DEFAULT_CHORD_TOL_MM;
 use glam::DVec3;
@@ -368,13 +368,14 @@ impl ShellSpec {
     pub fn surfaces(&self) -> Result<ShellSurfaces> {
         let model: Arc<dyn Surface> = Arc::from(self.model_surface()?);
         let outward = outward_sign(model.as_ref());
+        // The model's points and normals once: each round of the fixed point
+        // below only evaluates the height.
+        let samples = ExtentSamples::new(model.as_ref(), outward);
         let size_of = |relief: Option<Box<dyn HeightSource>>| -> Result<f64> {
             // Displacing along unit normals commutes with scaling: the outer
             // wall in model units has the extent the scale is chosen from.
-            let extent = model_extent(
-                self.outer_surface(model.clone(), 1.0, outward, relief)
-                    .as_ref(),
-            );
+            let height = self.outer_height(model.clone(), 1.0, relief);
+            let extent = samples.extent(height.as_deref());
             if !(extent.is_finite() && extent > 0.0) {
                 return Err(Error::spec(
                     "model",
@@ -391,14 +392,20 @@ impl ShellSpec {
             at: (0.0, 0.0),
         };
         if let Some(relief) = &self.relief {
+            let mut fold: Option<FoldSamples> = None;
             for _ in 0..RELIEF_SIZE_ROUNDS {
                 let built = relief.build(model.clone(), 1.0 / scale, axis, grid.clone())?;
-                limit = fold_limit(
-                    model.as_ref(),
-                    &built.scaled(1.0, ThetaFade::NONE),
-                    outward,
-                    &built.fold_samples,
-                );
+                // The samples are the same each round unless the scale moved
+                // a spine site: the base's part is then reused.
+                let fold = match fold.take() {
+                    Some(f) if f.at(&built.fold_samples) => fold.insert(f),
+                    _ => fold.insert(FoldSamples::new(
+                        model.as_ref(),
+                        outward,
+                        &built.fold_samples,
+                    )),
+                };
+                limit = fold.limit(&built.scaled(1.0, ThetaFade::NONE));
                 let lowered: Box<dyn HeightSource> =
                     Box::new(built.scaled(limit.scale, ThetaFade::NONE));
                 scale = size_of(Some(lowered))?;
@@ -509,19 +516,32 @@ impl ShellSpec {
         outward: f64,
         relief: Option<Box<dyn HeightSource>>,
     ) -> Box<dyn Surface> {
+        match self.outer_height(base.clone(), scale_mm, relief) {
+            None => Box::new(base),
+            Some(height) => Box::new(Displaced::new(base, height, outward)),
+        }
+    }
+
+    /// The height the outer wall stands above `base`: the model's own
+    /// relief (nodules, ridges) and `relief`, or None where there is none.
+    fn outer_height(
+        &self,
+        base: Arc<dyn Surface>,
+        scale_mm: f64,
+        relief: Option<Box<dyn HeightSource>>,
+    ) -> Option<Box<dyn HeightSource>> {
         let model_relief = self.relief_shape(base.as_ref()).map(|shape| {
             Box::new(Grown {
                 shape,
                 scale_mm,
-                growth: base.clone(),
+                growth: base,
             }) as Box<dyn HeightSource>
         });
-        let height: Box<dyn HeightSource> = match (model_relief, relief) {
-            (None, None) => return Box::new(base),
-            (Some(h), None) | (None, Some(h)) => h,
-            (Some(a), Some(b)) => Box::new(Sum(vec![a, b])),
-        };
-        Box::new(Displaced::new(base, height, outward))
+        match (model_relief, relief) {
+            (None, None) => None,
+            (Some(h), None) | (None, Some(h)) => Some(h),
+            (Some(a), Some(b)) => Some(Box::new(Sum(vec![a, b]))),
+        }
     }
 
     /// The relief in model units, as it would be at θ = 0 (it grows with
@@ -624,31 +644,65 @@ fn turns(t: [f64; 2]) -> (f64, f64) {
     (t[0] * TAU, t[1] * TAU)
 }
 
-/// Longest side of the bounding box of a grid of surface points (rows in
-/// parallel: with relief a point costs several times a bare one).
-fn model_extent(surface: &dyn Surface) -> f64 {
-    use rayon::prelude::*;
-    let (s0, s1) = surface.s_range();
-    let (t0, t1) = surface.theta_range();
-    let (ns, nt) = (96, 2048);
-    let (lo, hi) = (0..=nt)
-        .into_par_iter()
-        .map(|i| {
-            let t = t0 + (t1 - t0) * i as f64 / nt as f64;
-            let mut lo = DVec3::splat(f64::INFINITY);
-            let mut hi = DVec3::splat(f64::NEG_INFINITY);
-            for j in 0..=ns {
-                let p = surface.point(s0 + (s1 - s0) * j as f64 / ns as f64, t);
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-            (lo, hi)
-        })
-        .reduce(
-            || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |a, b| (a.0.min(b.0), a.1.max(b.1)),
-        );
-    (hi - lo).max_element()
+/// A grid over a surface, kept as points and outward unit normals, whose
+/// extent can be taken with a height added along the normals: the same
+/// points as [`Displaced::point`] gives, without evaluating the surface
+/// again for each height. Rows (one θ each) are evaluated in parallel, a
+/// row's points in order, so a height's per-row memos hold.
+struct ExtentSamples {
+    /// (θ, [(s, point, unit normal)]) per row.
+    rows: Vec<(f64, Vec<(f64, DVec3, DVec3)>)>,
+}
+
+/// Samples around the aperture and rows along θ for the extent.
+const EXTENT_S_SAMPLES: usize = 96;
+const EXTENT_ROWS: usize = 2048;
+
+impl ExtentSamples {
+    fn new(surface: &dyn Surface, outward: f64) -> ExtentSamples {
+        use rayon::prelude::*;
+        let (s0, s1) = surface.s_range();
+        let (t0, t1) = surface.theta_range();
+        let (ns, nt) = (EXTENT_S_SAMPLES, EXTENT_ROWS);
+        let rows = (0..=nt)
+            .into_par_iter()
+            .map(|i| {
+                let t = t0 + (t1 - t0) * i as f64 / nt as f64;
+                let row = (0..=ns)
+                    .map(|j| {
+                        let s = s0 + (s1 - s0) * j as f64 / ns as f64;
+                        let e = surface.eval(s, t);
+                        (s, e.p, unit_normal(e.ds.cross(e.dtheta), outward))
+                    })
+                    .collect();
+                (t, row)
+            })
+            .collect();
+        ExtentSamples { rows }
+    }
+
+    /// Longest side of the bounding box of the samples raised by `height`.
+    fn extent(&self, height: Option<&dyn HeightSource>) -> f64 {
+        use rayon::prelude::*;
+        let empty = || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        let (lo, hi) = self
+            .rows
+            .par_iter()
+            .map(|(t, row)| {
+                let (mut lo, mut hi) = empty();
+                for &(s, p, n) in row {
+                    let p = match height {
+                        Some(h) => p + h.value(s, *t) * n,
+                        None => p,
+                    };
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                }
+                (lo, hi)
+            })
+            .reduce(empty, |a, b| (a.0.min(b.0), a.1.max(b.1)));
+        (hi - lo).max_element()
+    }
 }
 
 impl CortieSpec {

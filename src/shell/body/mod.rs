@@ -51,10 +51,13 @@ use rayon::prelude::*;
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
-/// Samples around the aperture when finding the lowest point.
-const PLACEMENT_S_SAMPLES: usize = 256;
+/// Samples around the aperture when finding the lowest point and the
+/// extent to centre (the lowest point is then polished by Newton steps; a
+/// coarser bounding box only centres the shell less exactly, by about
+/// R·Δ²/8: 0.01 mm on an 80 mm shell).
+const PLACEMENT_S_SAMPLES: usize = 128;
 /// Rows per turn when finding the lowest point (at most 4096 rows).
-const PLACEMENT_ROWS_PER_TURN: f64 = 256.0;
+const PLACEMENT_ROWS_PER_TURN: f64 = 128.0;
 const PLACEMENT_MAX_ROWS: usize = 4096;
 /// Newton steps polishing the lowest point.
 const PLACEMENT_NEWTON_STEPS: usize = 30;

@@ -45,40 +45,69 @@ fn first_crossing(a: f64, b: f64, c: f64, r: f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The fold limit of `height` over `base` at the parameter points
-/// `samples`; `outward` as for [`crate::shell::relief::Displaced`].
-pub fn fold_limit(
-    base: &dyn Surface,
-    height: &dyn HeightSource,
-    outward: f64,
-    samples: &[(f64, f64)],
-) -> FoldLimit {
-    let worst = samples
-        .par_iter()
-        .map(|&(s, t)| {
-            let h = height.height(s, t).h;
-            if h == 0.0 {
-                return (f64::INFINITY, (s, t));
-            }
-            let jet = base.eval2(s, t);
-            let [n, n_s, n_t] = unit_normal_derivatives(&jet, outward);
-            let a = jet.ds.cross(jet.dtheta).dot(n);
-            if a.is_nan() || a.abs() <= 1e-300 {
-                return (f64::INFINITY, (s, t));
-            }
-            // Orient so the undisplaced area is positive.
-            let sign = a.signum();
-            let b = h * (n_s.cross(jet.dtheta) + jet.ds.cross(n_t)).dot(n) * sign;
-            let c = h * h * n_s.cross(n_t).dot(n) * sign;
-            (first_crossing(a.abs(), b, c, MIN_AREA_RATIO), (s, t))
-        })
-        .reduce(
-            || (f64::INFINITY, (0.0, 0.0)),
-            |x, y| if y.0 < x.0 { y } else { x },
-        );
-    FoldLimit {
-        scale: worst.0.min(1.0),
-        at: worst.1,
+/// The base's part of the fold test at a set of samples: the coefficients
+/// of the quadratic that depend on the surface alone, so each round of the
+/// size ↔ relief fixed point (the same samples, another height) only
+/// evaluates the height.
+pub struct FoldSamples {
+    samples: Vec<(f64, f64)>,
+    /// Per sample: |a| (the base's area element along n̂) and the
+    /// coefficients of h and h² in the displaced one, oriented so the
+    /// undisplaced area is positive; None where the base is degenerate.
+    coefficients: Vec<Option<(f64, f64, f64)>>,
+}
+
+impl FoldSamples {
+    pub fn new(base: &dyn Surface, outward: f64, samples: &[(f64, f64)]) -> FoldSamples {
+        let coefficients = samples
+            .par_iter()
+            .map(|&(s, t)| {
+                let jet = base.eval2(s, t);
+                let [n, n_s, n_t] = unit_normal_derivatives(&jet, outward);
+                let a = jet.ds.cross(jet.dtheta).dot(n);
+                if a.is_nan() || a.abs() <= 1e-300 {
+                    return None;
+                }
+                let sign = a.signum();
+                let b = (n_s.cross(jet.dtheta) + jet.ds.cross(n_t)).dot(n) * sign;
+                let c = n_s.cross(n_t).dot(n) * sign;
+                Some((a.abs(), b, c))
+            })
+            .collect();
+        FoldSamples {
+            samples: samples.to_vec(),
+            coefficients,
+        }
+    }
+
+    /// Whether these are the coefficients at exactly `samples`.
+    pub fn at(&self, samples: &[(f64, f64)]) -> bool {
+        self.samples == samples
+    }
+
+    /// The fold limit of `height` at the samples.
+    pub fn limit(&self, height: &dyn HeightSource) -> FoldLimit {
+        let worst = self
+            .samples
+            .par_iter()
+            .zip(&self.coefficients)
+            .map(|(&(s, t), coefficients)| {
+                let h = height.height(s, t).h;
+                match coefficients {
+                    Some((a, b, c)) if h != 0.0 => {
+                        (first_crossing(*a, h * b, h * h * c, MIN_AREA_RATIO), (s, t))
+                    }
+                    _ => (f64::INFINITY, (s, t)),
+                }
+            })
+            .reduce(
+                || (f64::INFINITY, (0.0, 0.0)),
+                |x, y| if y.0 < x.0 { y } else { x },
+            );
+        FoldLimit {
+            scale: worst.0.min(1.0),
+            at: worst.1,
+        }
     }
 }
 

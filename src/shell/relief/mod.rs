@@ -174,7 +174,7 @@ pub fn unit_normal_derivatives(jet: &SurfaceJet, outward: f64) -> [DVec3; 3] {
 
 /// The outward unit normal from the raw normal ∂s × ∂θ, exactly as
 /// [`unit_normal_derivatives`] forms it (zero where it is degenerate).
-fn unit_normal(big_n: DVec3, outward: f64) -> DVec3 {
+pub(crate) fn unit_normal(big_n: DVec3, outward: f64) -> DVec3 {
     let len = big_n.length();
     if !len.is_finite() || len <= f64::MIN_POSITIVE {
         return DVec3::ZERO;
