@@ -650,9 +650,11 @@ fn turns(t: [f64; 2]) -> (f64, f64) {
 /// again for each height. Rows (one θ each) are evaluated in parallel, a
 /// row's points in order, so a height's per-row memos hold.
 struct ExtentSamples {
-    /// (θ, [(s, point, unit normal)]) per row.
-    rows: Vec<(f64, Vec<(f64, DVec3, DVec3)>)>,
+    rows: Vec<ExtentRow>,
 }
+
+/// One row of [`ExtentSamples`]: θ and its (s, point, unit normal).
+type ExtentRow = (f64, Vec<(f64, DVec3, DVec3)>);
 
 /// Samples around the aperture and rows along θ for the extent.
 const EXTENT_S_SAMPLES: usize = 96;
