@@ -138,9 +138,7 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
         loop_len,
         (t0, t1),
         opts.chord_tol_mm,
-        ((t1 - t0) / std::f64::consts::TAU * ROW_PLAN_SAMPLES_PER_TURN)
-            .ceil()
-            .clamp(ROW_PLAN_SAMPLES_MIN as f64, ROW_PLAN_SAMPLES_MAX as f64) as usize,
+        row_plan_samples(t1 - t0),
     )?;
 
     // The outer wall alone: two triangles per grid point (the solid adds
@@ -151,6 +149,13 @@ pub fn plan_grid(surface: &dyn Surface, opts: &TessellationOptions) -> Result<Gr
         chord_points,
         theta,
     })
+}
+
+/// θ samples of the final row plan over a θ span (radians).
+fn row_plan_samples(span: f64) -> usize {
+    (span / std::f64::consts::TAU * ROW_PLAN_SAMPLES_PER_TURN)
+        .ceil()
+        .clamp(ROW_PLAN_SAMPLES_MIN as f64, ROW_PLAN_SAMPLES_MAX as f64) as usize
 }
 
 /// Points on the chord of an open aperture: spaced like the aperture's.

@@ -397,15 +397,12 @@ impl ShellSpec {
                 let built = relief.build(model.clone(), 1.0 / scale, axis, grid.clone())?;
                 // The samples are the same each round unless the scale moved
                 // a spine site: the base's part is then reused.
-                let fold = match fold.take() {
-                    Some(f) if f.at(&built.fold_samples) => fold.insert(f),
-                    _ => fold.insert(FoldSamples::new(
-                        model.as_ref(),
-                        outward,
-                        &built.fold_samples,
-                    )),
+                let samples = match fold.take() {
+                    Some(f) if f.at(&built.fold_samples) => f,
+                    _ => FoldSamples::new(model.as_ref(), outward, &built.fold_samples),
                 };
-                limit = fold.limit(&built.scaled(1.0, ThetaFade::NONE));
+                limit = samples.limit(&built.scaled(1.0, ThetaFade::NONE));
+                fold = Some(samples);
                 let lowered: Box<dyn HeightSource> =
                     Box::new(built.scaled(limit.scale, ThetaFade::NONE));
                 scale = size_of(Some(lowered))?;

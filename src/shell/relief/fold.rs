@@ -92,7 +92,8 @@ impl FoldSamples {
             .par_iter()
             .zip(&self.coefficients)
             .map(|(&(s, t), coefficients)| {
-                let h = height.height(s, t).h;
+                // Only the height's value enters the quadratic.
+                let h = height.value(s, t);
                 match coefficients {
                     Some((a, b, c)) if h != 0.0 => {
                         (first_crossing(*a, h * b, h * h * c, MIN_AREA_RATIO), (s, t))
