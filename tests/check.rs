@@ -649,6 +649,29 @@ fn stdout_of(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// `shellprint check --profile P --json FILE`: its exit code and report.
+fn check_file_json(profile: &str, file: &std::path::Path) -> (Option<i32>, serde_json::Value) {
+    let out = bin()
+        .args(["check", "--profile", profile, "--json"])
+        .arg(file)
+        .output()
+        .unwrap();
+    let report =
+        serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{e}: {}", stdout_of(&out)));
+    (out.status.code(), report)
+}
+
+/// `shellprint generate ARGS -o FILE`.
+fn generate_to(args: &[&str], file: &std::path::Path) -> std::process::Output {
+    bin()
+        .arg("generate")
+        .args(args)
+        .arg("-o")
+        .arg(file)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
     let dir = tempfile::tempdir().unwrap();
@@ -694,13 +717,8 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
     );
     assert!(stl.exists());
     // The written file passes on its own, measured by rays on the mesh.
-    let out = bin()
-        .args(["check", "--profile", "sandstone-cjp", "--json"])
-        .arg(&stl)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", stdout_of(&out));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (code, v) = check_file_json("sandstone-cjp", &stl);
+    assert_eq!(code, Some(0), "{v}");
     assert!(v["thickness"]["min_mm"].as_f64().unwrap() > 2.99);
 
     // The unfixed shell passes an FDM profile (0.8 mm) as it is.
@@ -1021,38 +1039,18 @@ fn generate_with_a_profile_makes_raup_printable_and_the_written_file_passes() {
     // from disk (normals from the mesh, not the analytic ones).
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("raup.stl");
-    let out = bin()
-        .args([
-            "generate",
-            "--preset",
-            "raup",
-            "--profile",
-            "fdm-pla-0.4",
-            "-o",
-        ])
-        .arg(&stl)
-        .output()
-        .unwrap();
+    let raup = ["--preset", "raup", "--profile", "fdm-pla-0.4"];
+    let out = generate_to(&raup, &stl);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(text.contains("apex cut at turn"), "{text}");
-    let out = bin()
-        .args(["check", "--profile", "fdm-pla-0.4", "--json"])
-        .arg(&stl)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", stdout_of(&out));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (code, v) = check_file_json("fdm-pla-0.4", &stl);
+    assert_eq!(code, Some(0), "{v}");
     assert!(v["thickness"]["min_mm"].as_f64().unwrap() >= 0.8, "{v}");
 
     // --keep-apex keeps the tip, and the check refuses it.
     let kept = dir.path().join("kept.stl");
-    let out = bin()
-        .args(["generate", "--preset", "raup", "--profile", "fdm-pla-0.4"])
-        .args(["--keep-apex", "-o"])
-        .arg(&kept)
-        .output()
-        .unwrap();
+    let out = generate_to(&[&raup[..], &["--keep-apex"]].concat(), &kept);
     assert_eq!(out.status.code(), Some(1), "{}", stdout_of(&out));
     assert!(!kept.exists());
 }
@@ -1064,18 +1062,18 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
     // a file are a foreign mesh, whose overlapping parts print as a union.
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("natalina.stl");
-    let out = bin()
-        .args([
-            "generate",
+    let out = generate_to(
+        &[
             "--preset",
             "natalina",
             "--profile",
             "hp-mjf-color",
-        ])
-        .args(["--force", "--tolerance", "0.05", "-o"])
-        .arg(&stl)
-        .output()
-        .unwrap();
+            "--force",
+            "--tolerance",
+            "0.05",
+        ],
+        &stl,
+    );
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
     let fail = text
@@ -1089,12 +1087,7 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
         .parse()
         .unwrap();
     assert!(pairs > 0, "{fail}");
-    let out = bin()
-        .args(["check", "--profile", "hp-mjf-color", "--json"])
-        .arg(&stl)
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (_, v) = check_file_json("hp-mjf-color", &stl);
     assert_eq!(v["watertight"]["self_intersections"], pairs);
     let as_failure = |key: &str| {
         v[key]
