@@ -861,34 +861,26 @@ fn spec_file_and_a_users_own_profile_file() {
          [build_volume]\nx_mm = 100.0\ny_mm = 100.0\nz_mm = 100.0\n",
     )
     .unwrap();
+    let check_spec = |extra: &[&str]| {
+        bin()
+            .args(["check", "--tolerance", "0.02"])
+            .args(extra)
+            .arg("--spec")
+            .arg(&spec)
+            .arg("--profile")
+            .arg(&mine)
+            .output()
+            .unwrap()
+    };
     // A wall given on the command line is judged as it is: 1.6 mm fails.
-    let out = bin()
-        .args([
-            "check",
-            "--tolerance",
-            "0.02",
-            "--thickness-mm",
-            "1.6",
-            "--spec",
-        ])
-        .arg(&spec)
-        .arg("--profile")
-        .arg(&mine)
-        .output()
-        .unwrap();
+    let out = check_spec(&["--thickness-mm", "1.6"]);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("checked for my-printer"), "{text}");
     assert!(text.contains("thinner than 5.00 mm"), "{text}");
     // Otherwise the shell is made for the profile, as `generate --profile`
     // makes it: the spec's 1.6 mm wall is raised to the 5 mm minimum.
-    let out = bin()
-        .args(["check", "--tolerance", "0.02", "--spec"])
-        .arg(&spec)
-        .arg("--profile")
-        .arg(&mine)
-        .output()
-        .unwrap();
+    let out = check_spec(&[]);
     let text = stdout_of(&out);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("wall 1.6 mm raised to 5.04 mm"), "{err}");
