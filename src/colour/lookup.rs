@@ -29,6 +29,7 @@ pub fn pattern_coords(pattern: &SurfacePattern, p: VertexParam) -> (f64, f64) {
         | Sheet::ApexCap
         | Sheet::InnerCap
         | Sheet::LipCap
+        | Sheet::Cut
         | Sheet::Derived => p.s,
     };
     pattern.coords(s, p.theta)
@@ -67,7 +68,7 @@ pub fn corner_uvs(
     let is_centre = |v: u32| {
         matches!(
             params[v as usize].sheet,
-            Sheet::ApexCap | Sheet::InnerCap | Sheet::LipCap
+            Sheet::ApexCap | Sheet::InnerCap | Sheet::LipCap | Sheet::Cut
         )
     };
     triangles

@@ -6,6 +6,8 @@
 //! construction.
 
 use crate::error::{Error, Result};
+use crate::mesh::pieces::{CutPlan, Fusion, crossing_pairs, fuse_pieces};
+use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
 use crate::mesh::{Mesh, Sheet, VertexParam};
 use crate::shell::body::{Cavity, Section, ShellBody};
@@ -243,6 +245,19 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         None => centre(t1, false, Sheet::LipCap),
     };
 
+    // A shell of more than a whorl may reach into itself: where it does,
+    // it is cut into pieces and united (see `pieces`).
+    let cuts = piece_cuts(body, &grid.theta, start_row);
+    // A cut's section with no cavity is closed by a fan to its centre.
+    let no_cavity = |i: usize| start_row.is_none_or(|i0| i < i0);
+    let centres: Vec<(Option<u32>, Option<u32>)> = cuts
+        .iter()
+        .map(|&c| {
+            let mut at = |i: usize| no_cavity(i).then(|| centre(grid.theta[i], false, Sheet::Cut));
+            (at(c), at(c + 1))
+        })
+        .collect();
+
     let assembly = Assembly {
         m: m as u32,
         nt: nt as u32,
@@ -253,12 +268,12 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         apex_centre,
         end_centre,
     };
-    let triangles = assembly.triangles(&vertices.positions);
     let Channels {
         positions,
         mut normals,
         params,
     } = vertices;
+    let triangles = assembly.triangles(&positions);
     let mut mesh = Mesh::new(positions, triangles);
     if body.sigma() < 0.0 {
         mesh.flip();
@@ -266,6 +281,42 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
     mesh.attributes.normals = Some(normals);
     mesh.attributes.params = Some(params);
+    let mut note = None;
+    if !cuts.is_empty() && crossing_pairs(&mesh) > 0 {
+        let plan = CutPlan {
+            rows: cuts.iter().map(|&c| c as u32).collect(),
+            centres,
+            shift_mm: cut_shift_mm(chord_tol_mm, body.thickness_mm()),
+        };
+        let turn =
+            |row: u32| (grid.theta[row as usize] - grid.theta[0]) / body.outer().whorl_period();
+        match fuse_pieces(&mut mesh, &assembly, &plan, body.sigma() < 0.0)? {
+            Fusion::Fused {
+                mesh: fused,
+                pieces,
+            } => {
+                note = Some(format!(
+                    "whorls fused: {pieces} pieces united, {} → {} triangles",
+                    mesh.triangles.len(),
+                    fused.triangles.len()
+                ));
+                mesh = fused;
+            }
+            Fusion::PieceCrosses {
+                piece,
+                pieces,
+                rows,
+                pairs,
+            } => {
+                note = Some(format!(
+                    "whorls not fused: piece {} of {pieces} (turns {:.2}–{:.2} from the printed apex) crosses itself in {pairs} triangle pairs — the inner wall folds within a whorl (a limitation of this version)",
+                    piece + 1,
+                    turn(rows.0),
+                    turn(rows.1)
+                ));
+            }
+        }
+    }
     compact(&mut mesh);
     let volume = mesh.signed_volume();
     if volume.is_nan() || volume <= 0.0 {
@@ -276,13 +327,43 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     }
     let placement = body.placement();
     mesh.positions.par_iter_mut().for_each(|p| *p += placement);
+    let mut body = body.clone();
+    body.push_notes(note);
     Ok(Solid {
         mesh,
-        body: body.clone(),
+        body,
         rows: nt + 1,
         loop_len: m,
         chord_tol_mm,
     })
+}
+
+/// Pieces per whorl when a shell is cut for fusion: each piece must not
+/// reach into itself, and whorls overlap a whorl apart, so a piece spans
+/// less than one.
+const PIECES_PER_WHORL: f64 = 2.0;
+
+/// How far a cut's caps are pulled inside the wall: the union's surface
+/// dips by half this across the cut's strip, so a quarter of the chord
+/// tolerance (and well within the wall).
+fn cut_shift_mm(chord_tol_mm: f64, thickness_mm: f64) -> f64 {
+    (0.25 * chord_tol_mm).min(0.05 * thickness_mm)
+}
+
+/// The rows a shell is cut at for fusion: about every half whorl, never
+/// at the first row, the last two, nor where the cavity starts.
+fn piece_cuts(body: &ShellBody, theta: &[f64], cavity_row: Option<usize>) -> Vec<usize> {
+    let nt = theta.len() - 1;
+    let step = body.outer().whorl_period() / PIECES_PER_WHORL;
+    let (t0, t1) = (theta[0], theta[nt]);
+    let count = ((t1 - t0) / step).ceil() as usize;
+    let mut cuts: Vec<usize> = (1..count)
+        .map(|k| theta.partition_point(|&t| t < t0 + k as f64 * step).min(nt))
+        .map(|i| if Some(i) == cavity_row { i + 1 } else { i })
+        .filter(|&i| i > 0 && i + 1 < nt)
+        .collect();
+    cuts.dedup();
+    cuts
 }
 
 /// Most rounds of row refinement (each halves the strips that fail).
@@ -527,109 +608,6 @@ impl Channels {
     }
 }
 
-/// Index bookkeeping for the triangle strips of the walls, caps and lip.
-struct Assembly<'a> {
-    m: u32,
-    nt: u32,
-    apex_point: bool,
-    inner_start: Option<u32>,
-    inner_base: u32,
-    /// Per inner row: (column, corner column it collapses onto), sorted by
-    /// column.
-    inner_collapse: &'a [Vec<(u32, u32)>],
-    apex_centre: Option<u32>,
-    end_centre: u32,
-}
-
-impl Assembly<'_> {
-    fn outer(&self, i: u32, j: u32) -> u32 {
-        if i == 0 && self.apex_point {
-            return 0;
-        }
-        i * self.m + j % self.m
-    }
-
-    fn inner(&self, i: u32, j: u32) -> u32 {
-        let i0 = self.inner_start.unwrap_or(0);
-        let j = j % self.m;
-        let collapsed = &self.inner_collapse[(i - i0) as usize];
-        let j = collapsed
-            .binary_search_by_key(&j, |&(c, _)| c)
-            .map_or(j, |k| collapsed[k].1);
-        self.inner_base + (i - i0) * self.m + j
-    }
-
-    fn triangles(&self, positions: &[DVec3]) -> Vec<[u32; 3]> {
-        let (m, nt) = (self.m, self.nt);
-        let shorter_ac = |a: u32, b: u32, c: u32, d: u32| {
-            let p = |k: u32| positions[k as usize];
-            p(a).distance_squared(p(c)) <= p(b).distance_squared(p(d))
-        };
-        let quad = |a: u32, b: u32, c: u32, d: u32, out: &mut Vec<[u32; 3]>| {
-            if shorter_ac(a, b, c, d) {
-                push(out, [a, b, c]);
-                push(out, [a, c, d]);
-            } else {
-                push(out, [a, b, d]);
-                push(out, [b, c, d]);
-            }
-        };
-        let mut strips: Vec<Vec<[u32; 3]>> = (0..nt)
-            .into_par_iter()
-            .map(|i| {
-                let mut out = Vec::with_capacity(2 * m as usize);
-                for j in 0..m {
-                    let (a, b) = (self.outer(i, j), self.outer(i, j + 1));
-                    let (c, d) = (self.outer(i + 1, j + 1), self.outer(i + 1, j));
-                    quad(a, b, c, d, &mut out);
-                }
-                if self.inner_start.is_some_and(|i0| i >= i0) {
-                    for j in 0..m {
-                        let (a, b) = (self.inner(i, j), self.inner(i, j + 1));
-                        let (c, d) = (self.inner(i + 1, j + 1), self.inner(i + 1, j));
-                        // Reversed: the inner wall faces the cavity.
-                        quad(a, d, c, b, &mut out);
-                    }
-                }
-                out
-            })
-            .collect();
-
-        let mut ends = Vec::new();
-        if let Some(c) = self.apex_centre {
-            for j in 0..m {
-                push(&mut ends, [c, self.outer(0, j + 1), self.outer(0, j)]);
-            }
-        }
-        let c = self.end_centre;
-        match self.inner_start {
-            Some(i0) => {
-                for j in 0..m {
-                    push(&mut ends, [c, self.inner(i0, j), self.inner(i0, j + 1)]);
-                }
-                for j in 0..m {
-                    let (o0, o1) = (self.outer(nt, j), self.outer(nt, j + 1));
-                    let (n0, n1) = (self.inner(nt, j), self.inner(nt, j + 1));
-                    push(&mut ends, [o0, o1, n1]);
-                    push(&mut ends, [o0, n1, n0]);
-                }
-            }
-            None => {
-                for j in 0..m {
-                    push(&mut ends, [c, self.outer(nt, j), self.outer(nt, j + 1)]);
-                }
-            }
-        }
-        strips.push(ends);
-        let total = strips.iter().map(Vec::len).sum();
-        let mut triangles = Vec::with_capacity(total);
-        for s in strips {
-            triangles.extend_from_slice(&s);
-        }
-        triangles
-    }
-}
-
 /// Cap centres get the area-weighted normal of their fan.
 fn cap_normals(mesh: &Mesh, normals: &mut [DVec3], centres: &[Option<u32>]) {
     let centres: Vec<u32> = centres.iter().flatten().copied().collect();
@@ -647,46 +625,12 @@ fn cap_normals(mesh: &Mesh, normals: &mut [DVec3], centres: &[Option<u32>]) {
     }
 }
 
-/// Pushes a triangle unless collapsed vertices made it degenerate.
-fn push(out: &mut Vec<[u32; 3]>, t: [u32; 3]) {
-    if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
-        out.push(t);
-    }
-}
-
 /// Drops vertices no triangle uses (collapsed apex and corner points),
 /// with their attributes.
 fn compact(mesh: &mut Mesh) {
-    let mut map = vec![u32::MAX; mesh.positions.len()];
-    for t in &mesh.triangles {
-        for &v in t {
-            map[v as usize] = 0;
-        }
-    }
-    let mut next = 0u32;
-    let mut kept = Vec::with_capacity(mesh.positions.len());
-    for (k, slot) in map.iter_mut().enumerate() {
-        if *slot == 0 {
-            *slot = next;
-            next += 1;
-            kept.push(k);
-        }
-    }
-    fn pick<T: Copy>(v: &[T], kept: &[usize]) -> Vec<T> {
-        kept.iter().map(|&k| v[k]).collect()
-    }
-    mesh.triangles
-        .par_iter_mut()
-        .for_each(|t| *t = t.map(|v| map[v as usize]));
-    mesh.positions = pick(&mesh.positions, &kept);
-    let a = &mut mesh.attributes;
-    if let Some(v) = &a.normals {
-        a.normals = Some(pick(v, &kept));
-    }
-    if let Some(v) = &a.params {
-        a.params = Some(pick(v, &kept));
-    }
-    if let Some(v) = &a.colours {
-        a.colours = Some(pick(v, &kept));
-    }
+    let triangles = std::mem::take(&mut mesh.triangles);
+    let (uvs, materials) = (mesh.attributes.uvs.take(), mesh.attributes.materials.take());
+    *mesh = mesh.sub_mesh(triangles);
+    mesh.attributes.uvs = uvs;
+    mesh.attributes.materials = materials;
 }

@@ -15,9 +15,12 @@
 
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
+use crate::mesh::{Sheet, VertexParam};
+use boolmesh::Data;
 use boolmesh::prelude::{Manifold, OpType, compute_boolean};
 use glam::DVec3;
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// Most triangles a mesh may have to be fused (the boolean holds several
 /// copies of its input and output: about 1.1 KB a triangle at its peak,
@@ -101,6 +104,178 @@ pub fn unite_parts(mesh: &Mesh) -> Result<Fused> {
     })
 }
 
+/// Unites the pieces a shell was cut into (each a closed, outward solid
+/// that does not cross itself; neighbours share their cut's cap exactly).
+/// Every vertex keeps its parameters and exact normal: a vertex of the
+/// union at a piece's vertex's position is that vertex; a new one (where
+/// whorls meet) is [`Sheet::Derived`], its (s, θ) interpolated by the
+/// boolean from the triangle it was made on, its normal the area-weighted
+/// one of its triangles.
+pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
+    let n = pieces.len();
+    let triangles_in: usize = pieces.iter().map(|p| p.triangles.len()).sum();
+    if triangles_in > MAX_FUSE_TRIANGLES {
+        return Err(Error::Geometry(format!(
+            "fusion: {triangles_in} triangles, more than the {MAX_FUSE_TRIANGLES} it takes; coarsen the mesh (--tolerance)"
+        )));
+    }
+    if std::env::var_os("SP_DUMP").is_some() {
+        for (k, p) in pieces.iter().enumerate() {
+            crate::mesh::io::stl::write_stl(
+                p,
+                std::path::Path::new(&format!("/tmp/piece_{k:02}.stl")),
+            )
+            .ok();
+        }
+    }
+    let mut known: HashMap<[u64; 3], (VertexParam, DVec3)> = HashMap::new();
+    for p in &pieces {
+        let params = p.attributes.params.as_deref().unwrap_or(&[]);
+        let normals = p.attributes.normals.as_deref().unwrap_or(&[]);
+        for (k, q) in p.positions.iter().enumerate() {
+            if let (Some(&par), Some(&nor)) = (params.get(k), normals.get(k)) {
+                known.insert(key(*q), (par, nor));
+            }
+        }
+    }
+    let operands: Vec<Manifold<Carried>> = pieces
+        .par_iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let pos: Vec<f64> = p.positions.iter().flat_map(|q| q.to_array()).collect();
+            let idx: Vec<usize> = p
+                .triangles
+                .iter()
+                .flat_map(|t| t.map(|v| v as usize))
+                .collect();
+            let params = p.attributes.params.as_deref().unwrap_or(&[]);
+            let vals: Vec<Carried> = idx
+                .iter()
+                .map(|&v| {
+                    params
+                        .get(v)
+                        .map_or(Carried::default(), |q| Carried([q.s, q.theta]))
+                })
+                .collect();
+            Manifold::new_with_values(&pos, &idx, &vals).map_err(|e| {
+                Error::Geometry(format!(
+                    "fusion: piece {} of {n} is not a valid solid ({e})",
+                    k + 1
+                ))
+            })
+        })
+        .collect::<Result<_>>()?;
+    drop(pieces);
+    let united = unite(operands)?;
+    let positions: Vec<DVec3> = united
+        .ps
+        .iter()
+        .map(|p| DVec3::new(p.x, p.y, p.z))
+        .collect();
+    let triangles: Vec<[u32; 3]> = united
+        .hs
+        .chunks_exact(3)
+        .map(|h| [h[0].tail as u32, h[1].tail as u32, h[2].tail as u32])
+        .collect();
+    // A new vertex's parameters: the boolean's value at its first corner.
+    let mut carried: Vec<Option<Carried>> = vec![None; positions.len()];
+    for (h, v) in united.hs.iter().zip(&united.vals) {
+        carried[h.tail].get_or_insert(*v);
+    }
+    let (params, mut normals): (Vec<VertexParam>, Vec<DVec3>) = positions
+        .iter()
+        .zip(&carried)
+        .map(|(p, c)| {
+            known.get(&key(*p)).copied().unwrap_or_else(|| {
+                let [s, theta] = c.unwrap_or_default().0;
+                (
+                    VertexParam {
+                        sheet: Sheet::Derived,
+                        s,
+                        theta,
+                    },
+                    DVec3::ZERO,
+                )
+            })
+        })
+        .unzip();
+    let mut mesh = Mesh::new(positions, triangles);
+    drop_flat_shells(&mut mesh);
+    fill_missing_normals(&mesh, &mut normals);
+    mesh.attributes.params = Some(params);
+    mesh.attributes.normals = Some(normals);
+    Ok(mesh)
+}
+
+/// Drops the shells of no volume the boolean may leave where several
+/// surfaces meet (a flat fold of a few triangles: no solid, but a second
+/// shell to every check). The vertices stay, unused.
+fn drop_flat_shells(mesh: &mut Mesh) {
+    let (count, label) = crate::check::watertight::vertex_shell_labels(mesh);
+    if count < 2 {
+        return;
+    }
+    let mut volume = vec![0.0; count];
+    let mut area = vec![0.0; count];
+    for (t, &l) in mesh.triangles.iter().zip(&label) {
+        let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+        volume[l as usize] += a.dot(b.cross(c)) / 6.0;
+        area[l as usize] += 0.5 * (b - a).cross(c - a).length();
+    }
+    // Flat: thinner on average than a micrometre.
+    let flat: Vec<bool> = volume
+        .iter()
+        .zip(&area)
+        .map(|(v, a)| v.abs() < 1e-3 * a)
+        .collect();
+    let mut l = label.iter();
+    mesh.triangles
+        .retain(|_| !flat[*l.next().expect("one label per triangle") as usize]);
+}
+
+/// Vertices with no exact normal (new ones, cap centres) get the
+/// area-weighted normal of their triangles.
+fn fill_missing_normals(mesh: &Mesh, normals: &mut [DVec3]) {
+    let missing: Vec<bool> = normals.iter().map(|n| *n == DVec3::ZERO).collect();
+    let mut acc = vec![DVec3::ZERO; normals.len()];
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+        let area = (b - a).cross(c - a);
+        for &v in t {
+            if missing[v as usize] {
+                acc[v as usize] += area;
+            }
+        }
+    }
+    for ((n, a), m) in normals.iter_mut().zip(acc).zip(missing) {
+        if m {
+            *n = a.normalize_or_zero();
+        }
+    }
+}
+
+fn key(p: DVec3) -> [u64; 3] {
+    p.to_array().map(f64::to_bits)
+}
+
+/// (s, θ) carried through the boolean, interpolated on new vertices.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Carried([f64; 2]);
+
+impl std::ops::Add for Carried {
+    type Output = Carried;
+    fn add(self, o: Carried) -> Carried {
+        Carried([self.0[0] + o.0[0], self.0[1] + o.0[1]])
+    }
+}
+
+impl std::ops::Mul<f64> for Carried {
+    type Output = Carried;
+    fn mul(self, k: f64) -> Carried {
+        Carried([self.0[0] * k, self.0[1] * k])
+    }
+}
+
 fn part_error(k: usize, n: usize, e: &str) -> Error {
     Error::spec(
         "mesh",
@@ -142,7 +317,7 @@ fn operand(part: &Mesh) -> std::result::Result<Manifold, String> {
 
 /// The union of all operands, neighbours first (a balanced tree: each
 /// level unites pairs in parallel).
-fn unite(mut level: Vec<Manifold>) -> Result<Manifold> {
+fn unite<S: Data>(mut level: Vec<Manifold<S>>) -> Result<Manifold<S>> {
     while level.len() > 1 {
         let mut pairs = Vec::with_capacity(level.len().div_ceil(2));
         let mut it = level.into_iter();

@@ -6,6 +6,8 @@ pub mod bvh;
 pub mod fuse;
 pub mod intersect;
 pub mod io;
+mod pieces;
+mod strips;
 pub mod tessellate;
 
 use glam::DVec3;
@@ -44,6 +46,9 @@ pub enum Sheet {
     InnerCap,
     /// The centre of the cap closing the lip of a shell with no cavity.
     LipCap,
+    /// The centre of a cap across a section where the shell was cut into
+    /// pieces for fusion (the union removes these caps).
+    Cut,
     /// A vertex made by an operation after meshing (fusion); its
     /// parameters are interpolated from the vertices it was made between.
     Derived,
@@ -157,6 +162,55 @@ impl Mesh {
                 .iter()
                 .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
         )
+    }
+
+    /// The mesh of `triangles` (indices into this mesh) with only the vertices
+    /// they use, and those vertices' attributes.
+    pub fn sub_mesh(&self, mut triangles: Vec<[u32; 3]>) -> Mesh {
+        let whole = self;
+        let mut map = vec![u32::MAX; whole.positions.len()];
+        for t in &triangles {
+            for &v in t {
+                map[v as usize] = 0;
+            }
+        }
+        let mut next = 0u32;
+        let mut kept = Vec::with_capacity(whole.positions.len());
+        for (k, slot) in map.iter_mut().enumerate() {
+            if *slot == 0 {
+                *slot = next;
+                next += 1;
+                kept.push(k);
+            }
+        }
+        fn pick<T: Copy>(v: &[T], kept: &[usize]) -> Vec<T> {
+            kept.iter().map(|&k| v[k]).collect()
+        }
+        triangles
+            .par_iter_mut()
+            .for_each(|t| *t = t.map(|v| map[v as usize]));
+        let mut mesh = Mesh::new(pick(&whole.positions, &kept), triangles);
+        let (a, b) = (&whole.attributes, &mut mesh.attributes);
+        b.normals = a.normals.as_deref().map(|v| pick(v, &kept));
+        b.params = a.params.as_deref().map(|v| pick(v, &kept));
+        b.colours = a.colours.as_deref().map(|v| pick(v, &kept));
+        mesh
+    }
+
+    /// Appends a vertex at `p` with vertex `v`'s per-vertex attributes.
+    pub fn push_copy(&mut self, v: u32, p: DVec3) {
+        self.positions.push(p);
+        let a = &mut self.attributes;
+        let v = v as usize;
+        if let Some(n) = a.normals.as_mut() {
+            n.push(n[v]);
+        }
+        if let Some(q) = a.params.as_mut() {
+            q.push(q[v]);
+        }
+        if let Some(c) = a.colours.as_mut() {
+            c.push(c[v]);
+        }
     }
 
     /// Reverses every triangle (turns the mesh inside out).

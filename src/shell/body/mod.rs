@@ -147,6 +147,11 @@ impl ShellBody {
         &self.notes
     }
 
+    /// Adds what meshing the body did (fusion) to its notes.
+    pub(crate) fn push_notes(&mut self, notes: impl IntoIterator<Item = String>) {
+        self.notes.extend(notes);
+    }
+
     /// The width of the outer loop at the apex (its narrowest extent,
     /// twice the smallest distance from its centroid), in mm.
     pub fn apex_width_mm(&self) -> f64 {

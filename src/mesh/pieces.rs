@@ -1,0 +1,188 @@
+//! A shell cut into pieces for fusion: each piece a closed solid that does
+//! not reach into itself, so the boolean may unite them.
+//!
+//! Two pieces must not share their cut exactly: coincident faces are the
+//! boolean's worst case (measured: `boolmesh` keeps part of a shared cap
+//! as a double wall inside the union). So neighbours overlap by one strip
+//! of rows, and each closes its end a hair (`shift`) inside the wall:
+//!
+//! ```text
+//!   piece k      row c ─────────── row c+1 (pulled in by shift, capped)
+//!   piece k+1    row c (pulled in, capped) ─────────── row c+1
+//! ```
+//!
+//! The two walls cross once inside that strip, transversally; the union
+//! keeps piece k's wall up to the crossing and piece k+1's after it, at
+//! most `shift` / 2 inside the surface, and both caps lie inside the other
+//! piece.
+
+use crate::error::Result;
+use crate::mesh::Mesh;
+use crate::mesh::bvh::Bvh;
+use crate::mesh::fuse::unite_pieces;
+use crate::mesh::intersect::mesh_triangles_intersect;
+use crate::mesh::strips::{Assembly, RowRange};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// Where the shell is cut, and the caps' centres.
+pub(crate) struct CutPlan {
+    /// Rows the cuts start at (each piece after the first starts at one;
+    /// the piece before ends one row later).
+    pub rows: Vec<u32>,
+    /// Per cut, the centre vertex of the cap at row c and at row c + 1
+    /// where that section has no cavity (a fan closes it).
+    pub centres: Vec<(Option<u32>, Option<u32>)>,
+    /// How far each cut's cap is pulled inside the wall, in mm.
+    pub shift_mm: f64,
+}
+
+/// What [`fuse_pieces`] did.
+pub(crate) enum Fusion {
+    /// The union of the pieces.
+    Fused { mesh: Mesh, pieces: usize },
+    /// A piece crosses itself (0-based; its first and last row): the
+    /// union would be wrong, so there is none.
+    PieceCrosses {
+        piece: usize,
+        pieces: usize,
+        rows: (u32, u32),
+        pairs: usize,
+    },
+}
+
+/// Cuts the solid (`whole`: the assembly's vertices with their channels)
+/// into pieces and unites them, unless a piece crosses itself.
+pub(crate) fn fuse_pieces(
+    whole: &mut Mesh,
+    assembly: &Assembly,
+    plan: &CutPlan,
+    flip: bool,
+) -> Result<Fusion> {
+    let pieces = cut_pieces(whole, assembly, plan, flip);
+    let n = pieces.len();
+    let crossings: Vec<usize> = pieces.par_iter().map(crossing_pairs).collect();
+    if let Some(k) = crossings.iter().position(|&c| c > 0) {
+        let first = if k == 0 { 0 } else { plan.rows[k - 1] };
+        let last = if k + 1 == n {
+            assembly.nt
+        } else {
+            plan.rows[k] + 1
+        };
+        return Ok(Fusion::PieceCrosses {
+            piece: k,
+            pieces: n,
+            rows: (first, last),
+            pairs: crossings[k],
+        });
+    }
+    Ok(Fusion::Fused {
+        mesh: unite_pieces(pieces)?,
+        pieces: n,
+    })
+}
+
+/// Pairs of triangles of `mesh` that cross (degenerate ones aside).
+pub(crate) fn crossing_pairs(mesh: &Mesh) -> usize {
+    let degenerate: Vec<bool> = mesh
+        .triangles
+        .par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+            (b - a).cross(c - a).length_squared() == 0.0
+        })
+        .collect();
+    Bvh::build(mesh)
+        .overlapping_pairs(&|i, j| {
+            !degenerate[i as usize]
+                && !degenerate[j as usize]
+                && mesh_triangles_intersect(
+                    &mesh.positions,
+                    mesh.triangles[i as usize],
+                    mesh.triangles[j as usize],
+                )
+        })
+        .len()
+}
+
+/// Cuts `whole` (its vertices and channels) into pieces.
+fn cut_pieces(whole: &mut Mesh, assembly: &Assembly, plan: &CutPlan, flip: bool) -> Vec<Mesh> {
+    // Shifted copies of each cut's two rows: (row c → piece k+1's start,
+    // row c + 1 → piece k's end).
+    let shifted: Vec<(HashMap<u32, u32>, HashMap<u32, u32>)> = plan
+        .rows
+        .iter()
+        .map(|&c| {
+            (
+                shifted_row(whole, assembly, c, plan.shift_mm),
+                shifted_row(whole, assembly, c + 1, plan.shift_mm),
+            )
+        })
+        .collect();
+    let n = plan.rows.len() + 1;
+    (0..n)
+        .map(|k| {
+            let first = if k == 0 { 0 } else { plan.rows[k - 1] };
+            let last = if k + 1 == n {
+                assembly.nt
+            } else {
+                plan.rows[k] + 1
+            };
+            let range = RowRange {
+                first,
+                last,
+                first_centre: (k > 0).then(|| plan.centres[k - 1].0).flatten(),
+                last_centre: (k + 1 < n).then(|| plan.centres[k].1).flatten(),
+            };
+            let mut triangles = assembly.piece(&whole.positions, range);
+            let start = (k > 0).then(|| &shifted[k - 1].0);
+            let end = (k + 1 < n).then(|| &shifted[k].1);
+            for t in &mut triangles {
+                for v in t.iter_mut() {
+                    if let Some(&w) = start
+                        .and_then(|m| m.get(v))
+                        .or_else(|| end.and_then(|m| m.get(v)))
+                    {
+                        *v = w;
+                    }
+                }
+            }
+            let mut piece = whole.sub_mesh(triangles);
+            if flip {
+                piece.flip();
+            }
+            piece
+        })
+        .collect()
+}
+
+/// Appends a copy of row `i`'s loops moved `shift` mm into the wall (each
+/// vertex against its outward normal, or its loop neighbours' where it has
+/// none); returns original → copy.
+fn shifted_row(whole: &mut Mesh, assembly: &Assembly, i: u32, shift: f64) -> HashMap<u32, u32> {
+    let mut map = HashMap::new();
+    for lp in assembly.row_loops(i) {
+        let normals = whole.attributes.normals.as_deref().unwrap_or(&[]);
+        let normal = |v: u32| normals.get(v as usize).copied().unwrap_or(DVec3::ZERO);
+        let moved: Vec<(u32, DVec3)> = (0..lp.len())
+            .map(|j| {
+                let v = lp[j];
+                let mut n = normal(v);
+                if n == DVec3::ZERO {
+                    let (a, b) = (lp[(j + lp.len() - 1) % lp.len()], lp[(j + 1) % lp.len()]);
+                    n = (normal(a) + normal(b)).normalize_or_zero();
+                }
+                (v, whole.positions[v as usize] - shift * n)
+            })
+            .collect();
+        for (v, p) in moved {
+            if map.contains_key(&v) {
+                continue;
+            }
+            map.insert(v, whole.positions.len() as u32);
+            whole.push_copy(v, p);
+        }
+    }
+    map
+}

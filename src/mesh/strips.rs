@@ -1,0 +1,197 @@
+//! Index bookkeeping for the mesher: the triangle strips of the walls
+//! between rows, and how a run of rows is closed at its ends (apex cap,
+//! lip, or — for a piece cut out for fusion — a cap across the section).
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// The vertex layout of the rows and the caps the whole solid needs.
+pub(crate) struct Assembly<'a> {
+    /// Points around every loop.
+    pub m: u32,
+    /// Index of the last row.
+    pub nt: u32,
+    /// The apex is a single point (vertex 0).
+    pub apex_point: bool,
+    /// First row with an inner loop.
+    pub inner_start: Option<u32>,
+    /// Index of the first inner-loop vertex.
+    pub inner_base: u32,
+    /// Per inner row: (column, corner column it collapses onto), sorted by
+    /// column.
+    pub inner_collapse: &'a [Vec<(u32, u32)>],
+    pub apex_centre: Option<u32>,
+    /// The centre of the inner cap (with a cavity) or of the lip's cap.
+    pub end_centre: u32,
+}
+
+/// Rows `first..=last` of the solid, and the centre vertices of the caps
+/// at a cut end (needed only where the section has no cavity).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct RowRange {
+    pub first: u32,
+    pub last: u32,
+    pub first_centre: Option<u32>,
+    pub last_centre: Option<u32>,
+}
+
+impl Assembly<'_> {
+    fn outer(&self, i: u32, j: u32) -> u32 {
+        if i == 0 && self.apex_point {
+            return 0;
+        }
+        i * self.m + j % self.m
+    }
+
+    fn inner(&self, i: u32, j: u32) -> u32 {
+        let i0 = self.inner_start.unwrap_or(0);
+        let j = j % self.m;
+        let collapsed = &self.inner_collapse[(i - i0) as usize];
+        let j = collapsed
+            .binary_search_by_key(&j, |&(c, _)| c)
+            .map_or(j, |k| collapsed[k].1);
+        self.inner_base + (i - i0) * self.m + j
+    }
+
+    fn has_inner(&self, i: u32) -> bool {
+        self.inner_start.is_some_and(|i0| i >= i0)
+    }
+
+    /// The loops of row `i` in order around them: the outer loop, and the
+    /// inner one inside the cavity (a column folded onto a corner appears
+    /// as that corner, once).
+    pub fn row_loops(&self, i: u32) -> Vec<Vec<u32>> {
+        let mut loops = vec![(0..self.m).map(|j| self.outer(i, j)).collect::<Vec<_>>()];
+        if self.has_inner(i) {
+            let mut inner: Vec<u32> = (0..self.m).map(|j| self.inner(i, j)).collect();
+            inner.dedup();
+            loops.push(inner);
+        }
+        loops
+    }
+
+    /// The whole solid's triangles.
+    pub fn triangles(&self, positions: &[DVec3]) -> Vec<[u32; 3]> {
+        self.piece(
+            positions,
+            RowRange {
+                first: 0,
+                last: self.nt,
+                first_centre: None,
+                last_centre: None,
+            },
+        )
+    }
+
+    /// The triangles of the closed solid between two rows: the walls'
+    /// strips, and each end closed — by the apex cap or the lip at the
+    /// solid's own ends, and at a cut by the section: a fan to its centre
+    /// where there is no cavity, else the band from the outer to the inner
+    /// loop (the lip's band). Two pieces cut at one row share that row's
+    /// cap exactly, facing opposite ways.
+    pub fn piece(&self, positions: &[DVec3], range: RowRange) -> Vec<[u32; 3]> {
+        let m = self.m;
+        let RowRange { first, last, .. } = range;
+        let shorter_ac = |a: u32, b: u32, c: u32, d: u32| {
+            let p = |k: u32| positions[k as usize];
+            p(a).distance_squared(p(c)) <= p(b).distance_squared(p(d))
+        };
+        let quad = |a: u32, b: u32, c: u32, d: u32, out: &mut Vec<[u32; 3]>| {
+            if shorter_ac(a, b, c, d) {
+                push(out, [a, b, c]);
+                push(out, [a, c, d]);
+            } else {
+                push(out, [a, b, d]);
+                push(out, [b, c, d]);
+            }
+        };
+        let mut strips: Vec<Vec<[u32; 3]>> = (first..last)
+            .into_par_iter()
+            .map(|i| {
+                let mut out = Vec::with_capacity(2 * m as usize);
+                for j in 0..m {
+                    let (a, b) = (self.outer(i, j), self.outer(i, j + 1));
+                    let (c, d) = (self.outer(i + 1, j + 1), self.outer(i + 1, j));
+                    quad(a, b, c, d, &mut out);
+                }
+                if self.has_inner(i) {
+                    for j in 0..m {
+                        let (a, b) = (self.inner(i, j), self.inner(i, j + 1));
+                        let (c, d) = (self.inner(i + 1, j + 1), self.inner(i + 1, j));
+                        // Reversed: the inner wall faces the cavity.
+                        quad(a, d, c, b, &mut out);
+                    }
+                }
+                out
+            })
+            .collect();
+
+        let mut ends = Vec::new();
+        // The start: the apex cap, or the cut's section facing back.
+        let start_fan = if first == 0 {
+            self.apex_centre
+        } else {
+            range.first_centre
+        };
+        if first > 0 && self.has_inner(first) {
+            for j in 0..m {
+                let (o0, o1) = (self.outer(first, j), self.outer(first, j + 1));
+                let (n0, n1) = (self.inner(first, j), self.inner(first, j + 1));
+                push(&mut ends, [o0, n1, o1]);
+                push(&mut ends, [o0, n0, n1]);
+            }
+        } else if let Some(c) = start_fan {
+            for j in 0..m {
+                push(
+                    &mut ends,
+                    [c, self.outer(first, j + 1), self.outer(first, j)],
+                );
+            }
+        }
+        // The inner cap where the cavity starts, unless a cut's band at
+        // that very row closes it.
+        if let Some(i0) = self.inner_start
+            && i0 <= last
+            && (i0 > first || first == 0)
+        {
+            let c = self.end_centre;
+            for j in 0..m {
+                push(&mut ends, [c, self.inner(i0, j), self.inner(i0, j + 1)]);
+            }
+        }
+        // The end: the lip (or its cap), or the cut's section facing on.
+        if self.has_inner(last) {
+            for j in 0..m {
+                let (o0, o1) = (self.outer(last, j), self.outer(last, j + 1));
+                let (n0, n1) = (self.inner(last, j), self.inner(last, j + 1));
+                push(&mut ends, [o0, o1, n1]);
+                push(&mut ends, [o0, n1, n0]);
+            }
+        } else {
+            let c = if last == self.nt {
+                Some(self.end_centre)
+            } else {
+                range.last_centre
+            };
+            if let Some(c) = c {
+                for j in 0..m {
+                    push(&mut ends, [c, self.outer(last, j), self.outer(last, j + 1)]);
+                }
+            }
+        }
+        strips.push(ends);
+        let total = strips.iter().map(Vec::len).sum();
+        let mut triangles = Vec::with_capacity(total);
+        for s in strips {
+            triangles.extend_from_slice(&s);
+        }
+        triangles
+    }
+}
+
+/// Pushes a triangle unless collapsed vertices made it degenerate.
+fn push(out: &mut Vec<[u32; 3]>, t: [u32; 3]) {
+    if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+        out.push(t);
+    }
+}
