@@ -150,3 +150,65 @@ fn the_command_writes_one_solid_and_refuses_bad_input() {
     assert!(err.contains("open.stl") && err.contains("open"), "{err}");
     assert!(!none.exists());
 }
+
+/// Terebra's whorls reach into each other (every crossing pair of the
+/// unfused mesh is a suture: README), and its pieces are valid: `generate`
+/// fuses them into one clean solid, and every vertex — the ones the union
+/// made along the sutures too — keeps the (s, θ) of the surface it lies on.
+#[test]
+fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters() {
+    use shellprint::mesh::Sheet;
+    let profile = shellprint::printer::load("fdm-pla-0.4").unwrap();
+    let spec = shellprint::shell::presets::shell_preset("terebra").unwrap();
+    let (spec, _) =
+        shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
+    let solid = shellprint::prepare::build(&spec).unwrap();
+    assert!(
+        solid
+            .body
+            .notes()
+            .iter()
+            .any(|n| n.starts_with("whorls fused")),
+        "{:?}",
+        solid.body.notes()
+    );
+    // Written and read back as a user's file: the project's own check, with
+    // area-weighted normals.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("terebra.stl");
+    shellprint::mesh::io::stl::write_stl(&solid.mesh, &path).unwrap();
+    assert_one_clean_solid(&shellprint::mesh::io::read::load_mesh(&path).unwrap());
+
+    let params = solid.mesh.attributes.params.as_ref().unwrap();
+    // A vertex of the rows lies on its surface point exactly; one the
+    // union made lies on an edge or face of the mesh, so off the surface by
+    // at most about the chord tolerance — if its (s, θ) were not those of
+    // where it lies (between the edge's ends), it would be far off.
+    let tol = 2.0 * solid.chord_tol_mm;
+    let (mut made, mut checked, mut worst) = (0, 0, 0.0f64);
+    for (p, q) in params.iter().zip(&solid.mesh.positions) {
+        let Some(exact) = solid.body.sheet_point(p.sheet, p.s, p.theta) else {
+            continue;
+        };
+        checked += 1;
+        let off = (exact + solid.placement()).distance(*q);
+        worst = worst.max(off);
+        made += usize::from(off > 1e-9);
+        assert!(
+            off <= tol,
+            "{:?} vertex (s {}, θ {}) lies {off} mm from its surface point (tolerance {tol})",
+            p.sheet,
+            p.s,
+            p.theta
+        );
+    }
+    let derived = params.iter().filter(|p| p.sheet == Sheet::Derived).count();
+    assert!(
+        made > 1000,
+        "only {made} vertices made by the union on a sheet ({derived} derived)"
+    );
+    eprintln!(
+        "{checked} vertices on a sheet, {made} made by the union (worst {worst:.4} mm, tolerance {tol}), {derived} derived"
+    );
+    assert!(checked > params.len() / 2);
+}

@@ -191,7 +191,7 @@ impl Report {
                     w.self_intersections
                 )),
                 Origin::Generated => failures.push(format!(
-                    "{} triangle pairs intersect{first}: the shell's whorls overlap and are not fused (a limitation of this version)",
+                    "{} triangle pairs intersect{first}: the solid crosses itself where it could not be fused (the notes above say why; a limitation of this version)",
                     w.self_intersections
                 )),
             }

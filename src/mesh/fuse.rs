@@ -151,11 +151,7 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
             let params = p.attributes.params.as_deref().unwrap_or(&[]);
             let vals: Vec<Carried> = idx
                 .iter()
-                .map(|&v| {
-                    params
-                        .get(v)
-                        .map_or(Carried::default(), |q| Carried([q.s, q.theta]))
-                })
+                .map(|&v| params.get(v).map_or(Carried::default(), Carried::of))
                 .collect();
             Manifold::new_with_values(&pos, &idx, &vals).map_err(|e| {
                 Error::Geometry(format!(
@@ -177,26 +173,23 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
         .chunks_exact(3)
         .map(|h| [h[0].tail as u32, h[1].tail as u32, h[2].tail as u32])
         .collect();
-    // A new vertex's parameters: the boolean's value at its first corner.
+    // A new vertex's parameters: the boolean's value at one of its
+    // corners, one made on a face of a single sheet where there is one.
     let mut carried: Vec<Option<Carried>> = vec![None; positions.len()];
     for (h, v) in united.hs.iter().zip(&united.vals) {
-        carried[h.tail].get_or_insert(*v);
+        let slot = &mut carried[h.tail];
+        if slot.is_none_or(|c| c.param().sheet == Sheet::Derived) {
+            *slot = Some(*v);
+        }
     }
     let (params, mut normals): (Vec<VertexParam>, Vec<DVec3>) = positions
         .iter()
         .zip(&carried)
         .map(|(p, c)| {
-            known.get(&key(*p)).copied().unwrap_or_else(|| {
-                let [s, theta] = c.unwrap_or_default().0;
-                (
-                    VertexParam {
-                        sheet: Sheet::Derived,
-                        s,
-                        theta,
-                    },
-                    DVec3::ZERO,
-                )
-            })
+            known
+                .get(&key(*p))
+                .copied()
+                .unwrap_or_else(|| (c.unwrap_or_default().param(), DVec3::ZERO))
         })
         .unzip();
     let mut mesh = Mesh::new(positions, triangles);
@@ -258,21 +251,52 @@ fn key(p: DVec3) -> [u64; 3] {
     p.to_array().map(f64::to_bits)
 }
 
-/// (s, θ) carried through the boolean, interpolated on new vertices.
+/// The smooth sheets a new vertex may lie on (a face of one of them has
+/// all three corners on it): the boolean interpolates each one's weight.
+const CARRIED_SHEETS: [Sheet; 4] = [
+    Sheet::Outer,
+    Sheet::Inner,
+    Sheet::OuterChord,
+    Sheet::InnerChord,
+];
+
+/// (s, θ) and the sheets' weights, carried through the boolean per corner
+/// and interpolated on new vertices.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct Carried([f64; 2]);
+struct Carried([f64; 6]);
+
+impl Carried {
+    fn of(p: &VertexParam) -> Carried {
+        let mut v = [p.s, p.theta, 0.0, 0.0, 0.0, 0.0];
+        if let Some(k) = CARRIED_SHEETS.iter().position(|&s| s == p.sheet) {
+            v[2 + k] = 1.0;
+        }
+        Carried(v)
+    }
+
+    /// The new vertex's place: on a sheet when the face it was made on lies
+    /// wholly on that sheet (its weight is 1), else [`Sheet::Derived`].
+    fn param(&self) -> VertexParam {
+        let [s, theta, w @ ..] = self.0;
+        let sheet = w
+            .iter()
+            .position(|&x| (x - 1.0).abs() < 1e-9)
+            .map_or(Sheet::Derived, |k| CARRIED_SHEETS[k]);
+        VertexParam { sheet, s, theta }
+    }
+}
 
 impl std::ops::Add for Carried {
     type Output = Carried;
     fn add(self, o: Carried) -> Carried {
-        Carried([self.0[0] + o.0[0], self.0[1] + o.0[1]])
+        Carried(std::array::from_fn(|k| self.0[k] + o.0[k]))
     }
 }
 
 impl std::ops::Mul<f64> for Carried {
     type Output = Carried;
-    fn mul(self, k: f64) -> Carried {
-        Carried([self.0[0] * k, self.0[1] * k])
+    fn mul(self, f: f64) -> Carried {
+        Carried(self.0.map(|x| x * f))
     }
 }
 

@@ -149,6 +149,11 @@ fn trims_are_where_the_arc_offset_meets_the_chord_offset() {
 #[test]
 fn the_body_section_at_each_row_is_the_mesh_loop_there() {
     for (name, _spec, solid) in presets() {
+        // A fused solid's vertices along the sutures lie on its triangles,
+        // not on a section (tests/fuse.rs checks those).
+        if solid.body.notes().iter().any(|n| n.starts_with("whorls fused")) {
+            continue;
+        }
         let params = solid.mesh.attributes.params.as_ref().unwrap();
         let placement = solid.placement();
         // One section per row (vertices of a row share its θ exactly).
@@ -168,7 +173,7 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                     Sheet::InnerChord => sec.inner_chord(v.s).unwrap().0,
                     Sheet::ApexCap | Sheet::LipCap => solid.body.cap_centre(v.theta, false),
                     Sheet::InnerCap => solid.body.cap_centre(v.theta, true),
-                    Sheet::Derived => continue,
+                    Sheet::Cut | Sheet::Derived => continue,
                 };
                 let d = (q + placement).distance(p);
                 assert!(
