@@ -151,7 +151,12 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
     for (name, _spec, solid) in presets() {
         // A fused solid's vertices along the sutures lie on its triangles,
         // not on a section (tests/fuse.rs checks those).
-        if solid.body.notes().iter().any(|n| n.starts_with("whorls fused")) {
+        if solid
+            .body
+            .notes()
+            .iter()
+            .any(|n| n.starts_with("whorls fused"))
+        {
             continue;
         }
         let params = solid.mesh.attributes.params.as_ref().unwrap();

@@ -18,8 +18,10 @@
 //! - **outer**: the outer surface p(s, θ), s over the aperture, θ0 ≤ θ ≤ θ1;
 //! - **outer chord** (open apertures): a(θ) + λ(b(θ) − a(θ)), from the
 //!   aperture's s-end a = p(s1, θ) to its s-start b = p(s0, θ);
-//! - **inner**: the base surface offset inward by t along its exact normal,
-//!   q = b(s, θ) − t·n̂, for θ_c ≤ θ ≤ θ1, trimmed at each corner where it
+//! - **inner**: the base surface offset inward in each aperture plane,
+//!   q = b(s, θ) − (t / (d̂·n̂))·d̂ with d̂ the in-plane part of its normal n̂
+//!   (t from the base's tangent plane; [`Walls::inner_offset_in`] says
+//!   why not along n̂), for θ_c ≤ θ ≤ θ1, trimmed at each corner where it
 //!   meets the chord's offset ([`Section::inner_arc`]);
 //! - **inner chord**: the base chord offset by t in the aperture's plane,
 //!   held between the two trim points ([`Section::inner_chord`]);
@@ -283,6 +285,10 @@ impl ShellBody {
             sigma: self.sigma,
             thickness_mm: self.thickness_mm,
             closed: self.closed,
+            // A shell of one whorl or less (limpets, tusks) keeps the true
+            // offset along the normal: its walls tilt far out of the
+            // aperture's plane and nothing of it comes near the axis.
+            in_plane: self.theta_range.1 - self.theta_range.0 > self.outer.whorl_period(),
         }
     }
 

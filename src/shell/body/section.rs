@@ -1,10 +1,17 @@
 //! The exact cross-section of the solid at one θ: the outer loop (the
-//! aperture, closed by its chord when open) and the inner loop (the exact
-//! inward offset of the base loop, with the arc's and the chord's offsets
-//! trimmed where they cross, found by root-finding).
+//! aperture, closed by its chord when open) and the inner loop (the base
+//! loop offset inward in the aperture's plane, with the arc's and the
+//! chord's offsets trimmed where they cross, found by root-finding).
 
 use crate::shell::surface::Surface;
 use glam::DVec3;
+
+/// The inner wall is offset within the aperture's plane where the base's
+/// normal tilts out of it by at most 30° (cos 0.866), along the normal
+/// where it tilts by 60° (cos 0.5) or more, blended between
+/// ([`Walls::inner_offset_in`]).
+const IN_PLANE_OFFSET_COS: f64 = 0.866;
+const NORMAL_OFFSET_COS: f64 = 0.5;
 
 /// Samples of a loop for its (length-weighted) centroid.
 const CENTROID_SAMPLES: usize = 1024;
@@ -18,6 +25,9 @@ pub struct Walls<'a> {
     pub sigma: f64,
     pub thickness_mm: f64,
     pub closed: bool,
+    /// Offset the inner wall within each aperture plane where the normal
+    /// allows ([`Walls::inner_offset_in`]) rather than along the normal.
+    pub in_plane: bool,
 }
 
 impl std::fmt::Debug for Walls<'_> {
@@ -47,12 +57,45 @@ impl<'a> Walls<'a> {
         self.closed
     }
 
-    /// The exact inward offset of the base at (s, θ), untrimmed, with the
-    /// normal that faces the cavity.
+    /// The inward offset of the base at (s, θ), untrimmed, with the normal
+    /// that faces the cavity (the base's): see [`Walls::inner_offset_in`].
     pub fn inner_offset(&self, s: f64, theta: f64) -> (DVec3, DVec3) {
+        let plane_normal = if self.in_plane {
+            loop_plane_normal(self.base, theta)
+        } else {
+            DVec3::ZERO
+        };
+        self.inner_offset_in(s, theta, plane_normal)
+    }
+
+    /// The inward offset of the base at (s, θ). For a shell of one whorl or
+    /// less, along the base's normal by the wall thickness. Otherwise as a
+    /// section of the aperture's plane (unit normal `plane_normal`) sees it: along the
+    /// in-plane part of the base's normal, as far as puts it the wall
+    /// thickness from the base's tangent plane, where the normal lies near
+    /// the plane; along the normal itself where it tilts far out of it (a
+    /// limpet's cone), blended between. Offsetting along the 3-D normal
+    /// everywhere steps out of the plane wherever the normal tilts along
+    /// growth, and near the coiling axis the inner wall of one row then
+    /// reaches past the next rows' and folds through itself (measured:
+    /// 4.4% of turritella's cavity, the chord corners of nautilus and
+    /// argonauta); in the plane each section's inner loop stays in its own
+    /// plane, as the chord's offset always did.
+    pub fn inner_offset_in(&self, s: f64, theta: f64, plane_normal: DVec3) -> (DVec3, DVec3) {
         let e = self.base.eval(s, theta);
         let n = self.sigma * e.normal();
-        (e.p - self.thickness_mm * n, -n)
+        if !self.in_plane {
+            return (e.p - self.thickness_mm * n, -n);
+        }
+        let d = (n - n.dot(plane_normal) * plane_normal).normalize_or_zero();
+        let cos = d.dot(n);
+        let w =
+            ((cos - NORMAL_OFFSET_COS) / (IN_PLANE_OFFSET_COS - NORMAL_OFFSET_COS)).clamp(0.0, 1.0);
+        let w = w * w * (3.0 - 2.0 * w);
+        let v = (w * d + (1.0 - w) * n).normalize_or_zero();
+        // v·n ≥ NORMAL_OFFSET_COS wherever w > 0, and is 1 where w = 0.
+        let reach = self.thickness_mm / v.dot(n).max(NORMAL_OFFSET_COS);
+        (e.p - reach * v, -n)
     }
 
     /// The outer chord's point at λ (open apertures): from the aperture's
@@ -228,7 +271,7 @@ impl<'a> Section<'a> {
     /// The exact inward offset of the base at s, with the normal that faces
     /// the cavity.
     fn arc_offset(&self, s: f64) -> (DVec3, DVec3) {
-        self.body.inner_offset(s, self.theta)
+        self.body.inner_offset_in(s, self.theta, self.plane_normal)
     }
 
     /// The inner loop's point at arc parameter s and the normal facing the
@@ -341,14 +384,10 @@ pub(super) fn inner_section(
     let t = body.thickness_mm();
     let sigma = body.sigma();
     let (s0, s1) = base.s_range();
-    let offset = |s: f64| {
-        let e = base.eval(s, theta);
-        e.p - t * sigma * e.normal()
-    };
+    let offset = |s: f64| body.inner_offset_in(s, theta, plane_normal).0;
     // > 0: the arc's offset lies inside the chord's wall (between the chord
     // and its offset line); the trim is where this reaches 0. Measured
-    // along the chord's in-plane normal, so the offset's small step out of
-    // the plane (normals tilt along growth) does not count.
+    // along the chord's in-plane normal.
     let past = |s: f64| (offset(s) - chord.a).dot(chord.normal) + t;
     // The loop (arc s0 → s1, then the chord back) runs counter-clockwise
     // about Newell's normal: a convex corner turns left.
@@ -369,7 +408,8 @@ pub(super) fn inner_section(
         if turn(t_in, t_out) < 0.0 {
             let e = base.eval(s_c, theta);
             let n_arc = sigma * e.normal();
-            let point = e.p - t * (n_arc + chord.normal).normalize_or_zero();
+            let n_arc = n_arc - n_arc.dot(plane_normal) * plane_normal;
+            let point = e.p - t * (n_arc.normalize_or_zero() + chord.normal).normalize_or_zero();
             return Ok(Trim {
                 s: s_c,
                 point,
