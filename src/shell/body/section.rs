@@ -68,8 +68,9 @@ impl<'a> Walls<'a> {
         self.inner_offset_in(s, theta, plane_normal)
     }
 
-    /// The inward offset of the base at (s, θ). For a shell of one whorl or
-    /// less, along the base's normal by the wall thickness. Otherwise as a
+    /// The inward offset of the base at (s, θ). Unless `in_plane` (an open
+    /// aperture of more than one whorl), along the base's normal by the
+    /// wall thickness. Otherwise as a
     /// section of the aperture's plane (unit normal `plane_normal`) sees it: along the
     /// in-plane part of the base's normal, as far as puts it the wall
     /// thickness from the base's tangent plane, where the normal lies near
