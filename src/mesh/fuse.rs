@@ -27,6 +27,11 @@ use std::collections::HashMap;
 /// 3 GB for 2.6 M).
 pub const MAX_FUSE_TRIANGLES: usize = 4_000_000;
 
+/// Points of the union closer than this share of the solid's size are
+/// merged (1e-6: 0.1 µm on a 100 mm shell; single precision resolves
+/// about 0.005 µm there).
+const MERGE_REL: f64 = 1e-6;
+
 /// The union and what it took.
 #[derive(Debug, Clone)]
 pub struct Fused {
@@ -153,12 +158,19 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
                 .iter()
                 .map(|&v| params.get(v).map_or(Carried::default(), Carried::of))
                 .collect();
-            Manifold::new_with_values(&pos, &idx, &vals).map_err(|e| {
+            let mut m = Manifold::new_with_values(&pos, &idx, &vals).map_err(|e| {
                 Error::Geometry(format!(
                     "fusion: piece {} of {n} is not a valid solid ({e})",
                     k + 1
                 ))
-            })
+            })?;
+            // Edges shorter than this are collapsed by the boolean: where two
+            // pieces' walls cross at a shallow angle (the strip where they
+            // overlap) it makes points a few nanometres apart, which a file's
+            // single-precision coordinates would merge into non-manifold
+            // edges (measured: 48 on nautilus). Far below any tolerance.
+            m.eps = m.eps.max(MERGE_REL * m.bb.scale());
+            Ok(m)
         })
         .collect::<Result<_>>()?;
     drop(pieces);

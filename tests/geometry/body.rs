@@ -18,6 +18,7 @@ struct Reference {
     base: Box<dyn Surface>,
     sigma: f64,
     t: f64,
+    in_plane: bool,
 }
 
 impl Reference {
@@ -28,6 +29,7 @@ impl Reference {
             sigma: self.sigma,
             t: self.t,
             closed: self.outer.s_closed(),
+            in_plane: self.in_plane,
         }
     }
 
@@ -37,10 +39,7 @@ impl Reference {
         let l = self.loops();
         match v.sheet {
             Sheet::Outer => Some(self.outer.point(v.s, v.theta)),
-            Sheet::Inner => {
-                let e = self.base.eval(v.s, v.theta);
-                Some(e.p - self.t * self.sigma * e.ds.cross(e.dtheta).normalize())
-            }
+            Sheet::Inner => Some(l.arc_offset(v.s, v.theta)),
             Sheet::OuterChord => {
                 let (a, b) = (self.outer.point(s1, v.theta), self.outer.point(s0, v.theta));
                 Some(a + v.s * (b - a))
@@ -61,6 +60,7 @@ fn every_vertex_lies_where_the_definition_puts_it() {
             outer: surfaces.outer,
             base: surfaces.base,
             t: solid.thickness_mm(),
+            in_plane: crate::in_plane(&solid),
         };
         let params = solid.mesh.attributes.params.as_ref().unwrap();
         assert_eq!(params.len(), solid.mesh.positions.len(), "{name}");
@@ -111,6 +111,7 @@ fn trims_are_where_the_arc_offset_meets_the_chord_offset() {
             outer: surfaces.outer,
             base: surfaces.base,
             t: solid.thickness_mm(),
+            in_plane: crate::in_plane(&solid),
         };
         let (_, t1) = solid.body.theta_range();
         for k in 0..=8 {
@@ -195,6 +196,11 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
 #[test]
 fn every_outer_edge_keeps_within_the_chord_tolerance() {
     for (name, spec, solid) in presets() {
+        // A fused solid's edges along the sutures join two whorls' sheets
+        // (tests/fuse.rs checks where its vertices lie).
+        if crate::fused(solid) {
+            continue;
+        }
         let tol = solid.chord_tol_mm;
         let surfaces = spec.surfaces().unwrap();
         let outer = surfaces.outer.as_ref();

@@ -38,6 +38,22 @@ pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
     })
 }
 
+/// Whether meshing fused the solid's whorls (its notes say so).
+pub fn fused(solid: &Solid) -> bool {
+    solid
+        .body
+        .notes()
+        .iter()
+        .any(|n| n.starts_with("whorls fused"))
+}
+
+/// Whether the body offsets its inner arc in the aperture's plane (README:
+/// open apertures of more than one whorl).
+pub fn in_plane(solid: &Solid) -> bool {
+    let (t0, t1) = solid.body.theta_range();
+    !solid.body.closed() && t1 - t0 > solid.body.outer().whorl_period()
+}
+
 /// Closed, consistently oriented, one component, Euler characteristic 2.
 pub fn assert_closed_sphere(name: &str, solid: &Solid) {
     let topo = solid.mesh.topology();
@@ -82,6 +98,18 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
     assert!(all.len() >= 22, "presets: {}", all.len());
     let mut failures = Vec::new();
     for (name, spec, solid) in all {
+        if fused(solid) {
+            // The union of whorls: closed and one piece, but it may ring
+            // an open umbilicus (genus 1), and its volume is less than the
+            // flux integral, which counts the overlap twice (tests/fuse.rs
+            // checks a union's volume against a closed form).
+            let topo = solid.mesh.topology();
+            assert!(
+                topo.is_closed_oriented() && topo.components == 1,
+                "{name}: {topo:?}"
+            );
+            continue;
+        }
         assert_closed_sphere(name, solid);
 
         let surfaces = spec.surfaces().unwrap();
@@ -92,6 +120,7 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
             sigma,
             t: solid.thickness_mm(),
             closed: surfaces.outer.s_closed(),
+            in_plane: in_plane(solid),
         };
         let theta = surfaces.outer.theta_range();
         let panels = (arc_panels(spec), outer_theta_panels(spec, theta), 192);

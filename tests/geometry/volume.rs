@@ -53,6 +53,10 @@ pub struct Loops<'a> {
     pub sigma: f64,
     pub t: f64,
     pub closed: bool,
+    /// The inner arc is offset within the aperture's plane (README: an open
+    /// aperture of more than one whorl), blended to the normal where the
+    /// normal tilts 30°–60° out of the plane.
+    pub in_plane: bool,
 }
 
 impl Loops<'_> {
@@ -74,8 +78,21 @@ impl Loops<'_> {
         self.sigma * e.ds.cross(e.dtheta).normalize()
     }
 
-    fn arc_offset(&self, s: f64, theta: f64) -> DVec3 {
-        self.base.point(s, theta) - self.t * self.unit_normal(s, theta)
+    pub fn arc_offset(&self, s: f64, theta: f64) -> DVec3 {
+        let n = self.unit_normal(s, theta);
+        let p = self.base.point(s, theta);
+        if !self.in_plane {
+            return p - self.t * n;
+        }
+        // The in-plane part of the normal, and how far along the blend of
+        // it and the normal the wall is t from the tangent plane.
+        let (_, u, w) = self.plane(theta);
+        let d = (n.dot(u) * u + n.dot(w) * w).normalize();
+        let c = d.dot(n);
+        let k = ((c - 0.5) / (0.866 - 0.5)).clamp(0.0, 1.0);
+        let k = k * k * (3.0 - 2.0 * k);
+        let dir = (k * d + (1.0 - k) * n).normalize();
+        p - self.t / dir.dot(n).max(0.5) * dir
     }
 
     /// The mean plane of the base loop at θ: origin and two axes.
