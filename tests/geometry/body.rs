@@ -60,7 +60,7 @@ fn every_vertex_lies_where_the_definition_puts_it() {
             outer: surfaces.outer,
             base: surfaces.base,
             t: solid.thickness_mm(),
-            in_plane: crate::in_plane(&solid),
+            in_plane: crate::in_plane(solid),
         };
         let params = solid.mesh.attributes.params.as_ref().unwrap();
         assert_eq!(params.len(), solid.mesh.positions.len(), "{name}");
@@ -111,7 +111,7 @@ fn trims_are_where_the_arc_offset_meets_the_chord_offset() {
             outer: surfaces.outer,
             base: surfaces.base,
             t: solid.thickness_mm(),
-            in_plane: crate::in_plane(&solid),
+            in_plane: crate::in_plane(solid),
         };
         let (_, t1) = solid.body.theta_range();
         for k in 0..=8 {
