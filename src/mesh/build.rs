@@ -30,6 +30,9 @@ pub struct Solid {
     /// The chord tolerance the mesh was drawn at (coarser than asked when
     /// the triangle budget needed it).
     pub chord_tol_mm: f64,
+    /// The whorls reached into each other and were fused (the body's notes
+    /// say how, or why not when they could not be).
+    pub fused: bool,
 }
 
 impl Solid {
@@ -281,7 +284,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
     mesh.attributes.normals = Some(normals);
     mesh.attributes.params = Some(params);
-    let mut note = None;
+    let (mut note, mut fused) = (None, false);
     if !cuts.is_empty() && crossing_pairs(&mesh) > 0 {
         let plan = CutPlan {
             rows: cuts.iter().map(|&c| c as u32).collect(),
@@ -292,15 +295,16 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
             |row: u32| (grid.theta[row as usize] - grid.theta[0]) / body.outer().whorl_period();
         match fuse_pieces(&mut mesh, &assembly, &plan, body.sigma() < 0.0)? {
             Fusion::Fused {
-                mesh: fused,
+                mesh: united,
                 pieces,
             } => {
                 note = Some(format!(
                     "whorls fused: {pieces} pieces united, {} → {} triangles",
                     mesh.triangles.len(),
-                    fused.triangles.len()
+                    united.triangles.len()
                 ));
-                mesh = fused;
+                mesh = united;
+                fused = true;
             }
             Fusion::PieceCrosses {
                 piece,
@@ -335,6 +339,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         rows: nt + 1,
         loop_len: m,
         chord_tol_mm,
+        fused,
     })
 }
 

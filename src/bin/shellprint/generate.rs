@@ -375,8 +375,13 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
             .first_theta
             .map(|t| format!(" from turn {:.1}", t / std::f64::consts::TAU))
             .unwrap_or_default();
+        let what = if solid.fused {
+            "fused into one solid"
+        } else {
+            "one closed surface, self-intersecting there"
+        };
         outln!(
-            "  whorls overlap in {} of {} sampled rows{from} (up to {:.0}% of a loop): one closed surface, self-intersecting there",
+            "  whorls overlap in {} of {} sampled rows{from} (up to {:.0}% of a loop): {what}",
             overlap.overlapping_rows,
             overlap.sampled_rows,
             100.0 * overlap.max_fraction
