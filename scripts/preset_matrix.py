@@ -40,6 +40,8 @@ def cell(preset: str, profile: str, out: Path) -> str:
     parts.append(f"apex {apex.group(1)}" if apex else "full apex")
     if tris:
         parts.append(f"{int(tris.group(1)) / 1000:.0f} k")
+    if "whorls fused" in text:
+        parts.append("fused")
     mb = re.search(r"binary STL ([\d.]+) MB", text)
     if run.returncode == 0 and mb:
         parts.append(f"{mb.group(1)} MB")

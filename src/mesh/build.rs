@@ -293,15 +293,17 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         };
         let turn =
             |row: u32| (grid.theta[row as usize] - grid.theta[0]) / body.outer().whorl_period();
+        let clock = std::time::Instant::now();
         match fuse_pieces(&mut mesh, &assembly, &plan, body.sigma() < 0.0)? {
             Fusion::Fused {
                 mesh: united,
                 pieces,
             } => {
                 note = Some(format!(
-                    "whorls fused: {pieces} pieces united, {} → {} triangles",
+                    "whorls fused: {pieces} pieces united, {} → {} triangles, in {:.1} s",
                     mesh.triangles.len(),
-                    united.triangles.len()
+                    united.triangles.len(),
+                    clock.elapsed().as_secs_f64()
                 ));
                 mesh = united;
                 fused = true;
