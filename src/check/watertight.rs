@@ -5,7 +5,7 @@
 use super::options::{DEGENERATE_REL_AREA, MAX_FINDINGS_PER_KIND, WINDING_RAY_DIR};
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
-use crate::mesh::intersect::mesh_triangles_intersect;
+use crate::mesh::intersect::crossing_pairs;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -183,15 +183,7 @@ pub fn analyse(mesh: &Mesh, bvh: &Bvh) -> (Watertight, TriangleFlags) {
         None
     };
     // Self-intersections.
-    let mut pairs: Vec<(u32, u32)> = bvh.overlapping_pairs(&|i, j| {
-        !degenerate[i as usize]
-            && !degenerate[j as usize]
-            && mesh_triangles_intersect(
-                &mesh.positions,
-                mesh.triangles[i as usize],
-                mesh.triangles[j as usize],
-            )
-    });
+    let mut pairs = crossing_pairs(mesh, bvh, &degenerate);
     pairs.par_sort_unstable();
     let mut intersecting = vec![false; mesh.triangles.len()];
     for &(i, j) in &pairs {

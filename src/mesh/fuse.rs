@@ -92,18 +92,8 @@ pub fn unite_parts(mesh: &Mesh) -> Result<Fused> {
         .map(|(k, p)| operand(p).map_err(|e: String| part_error(k, n, &e)))
         .collect::<Result<_>>()?;
     let united = unite(operands)?;
-    let positions: Vec<DVec3> = united
-        .ps
-        .iter()
-        .map(|p| DVec3::new(p.x, p.y, p.z))
-        .collect();
-    let triangles: Vec<[u32; 3]> = united
-        .hs
-        .chunks_exact(3)
-        .map(|h| [h[0].tail as u32, h[1].tail as u32, h[2].tail as u32])
-        .collect();
     Ok(Fused {
-        mesh: Mesh::new(positions, triangles),
+        mesh: to_mesh(&united),
         parts: n,
         triangles_in,
     })
@@ -123,15 +113,6 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
         return Err(Error::Geometry(format!(
             "fusion: {triangles_in} triangles, more than the {MAX_FUSE_TRIANGLES} it takes; coarsen the mesh (--tolerance)"
         )));
-    }
-    if std::env::var_os("SP_DUMP").is_some() {
-        for (k, p) in pieces.iter().enumerate() {
-            crate::mesh::io::stl::write_stl(
-                p,
-                std::path::Path::new(&format!("/tmp/piece_{k:02}.stl")),
-            )
-            .ok();
-        }
     }
     let mut known: HashMap<[u64; 3], (VertexParam, DVec3)> = HashMap::new();
     for p in &pieces {
@@ -175,26 +156,18 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
         .collect::<Result<_>>()?;
     drop(pieces);
     let united = unite(operands)?;
-    let positions: Vec<DVec3> = united
-        .ps
-        .iter()
-        .map(|p| DVec3::new(p.x, p.y, p.z))
-        .collect();
-    let triangles: Vec<[u32; 3]> = united
-        .hs
-        .chunks_exact(3)
-        .map(|h| [h[0].tail as u32, h[1].tail as u32, h[2].tail as u32])
-        .collect();
+    let mut mesh = to_mesh(&united);
     // A new vertex's parameters: the boolean's value at one of its
     // corners, one made on a face of a single sheet where there is one.
-    let mut carried: Vec<Option<Carried>> = vec![None; positions.len()];
+    let mut carried: Vec<Option<Carried>> = vec![None; mesh.positions.len()];
     for (h, v) in united.hs.iter().zip(&united.vals) {
         let slot = &mut carried[h.tail];
         if slot.is_none_or(|c| c.param().sheet == Sheet::Derived) {
             *slot = Some(*v);
         }
     }
-    let (params, mut normals): (Vec<VertexParam>, Vec<DVec3>) = positions
+    let (params, mut normals): (Vec<VertexParam>, Vec<DVec3>) = mesh
+        .positions
         .iter()
         .zip(&carried)
         .map(|(p, c)| {
@@ -204,7 +177,6 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
                 .unwrap_or_else(|| (c.unwrap_or_default().param(), DVec3::ZERO))
         })
         .unzip();
-    let mut mesh = Mesh::new(positions, triangles);
     drop_flat_shells(&mut mesh);
     fill_missing_normals(&mesh, &mut normals);
     mesh.attributes.params = Some(params);
@@ -310,6 +282,16 @@ impl std::ops::Mul<f64> for Carried {
     fn mul(self, f: f64) -> Carried {
         Carried(self.0.map(|x| x * f))
     }
+}
+
+/// The boolean's result as a mesh (positions and triangles only).
+fn to_mesh<S: Data>(m: &Manifold<S>) -> Mesh {
+    let positions = m.ps.iter().map(|p| DVec3::new(p.x, p.y, p.z)).collect();
+    let triangles =
+        m.hs.chunks_exact(3)
+            .map(|h| [h[0].tail as u32, h[1].tail as u32, h[2].tail as u32])
+            .collect();
+    Mesh::new(positions, triangles)
 }
 
 fn part_error(k: usize, n: usize, e: &str) -> Error {

@@ -214,3 +214,21 @@ mod tests {
         assert!(!mesh_triangles_intersect(&pos, [0, 1, 2], [2, 1, 0]));
     }
 }
+
+/// The pairs of triangles of `mesh` that cross (found over `bvh`), leaving
+/// out those marked degenerate.
+pub fn crossing_pairs(
+    mesh: &crate::mesh::Mesh,
+    bvh: &crate::mesh::bvh::Bvh,
+    degenerate: &[bool],
+) -> Vec<(u32, u32)> {
+    bvh.overlapping_pairs(&|i, j| {
+        !degenerate[i as usize]
+            && !degenerate[j as usize]
+            && mesh_triangles_intersect(
+                &mesh.positions,
+                mesh.triangles[i as usize],
+                mesh.triangles[j as usize],
+            )
+    })
+}

@@ -20,7 +20,7 @@ use crate::error::Result;
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::fuse::unite_pieces;
-use crate::mesh::intersect::mesh_triangles_intersect;
+use crate::mesh::intersect;
 use crate::mesh::strips::{Assembly, RowRange};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -93,17 +93,7 @@ pub(crate) fn crossing_pairs(mesh: &Mesh) -> usize {
             (b - a).cross(c - a).length_squared() == 0.0
         })
         .collect();
-    Bvh::build(mesh)
-        .overlapping_pairs(&|i, j| {
-            !degenerate[i as usize]
-                && !degenerate[j as usize]
-                && mesh_triangles_intersect(
-                    &mesh.positions,
-                    mesh.triangles[i as usize],
-                    mesh.triangles[j as usize],
-                )
-        })
-        .len()
+    intersect::crossing_pairs(mesh, &Bvh::build(mesh), &degenerate).len()
 }
 
 /// Cuts `whole` (its vertices and channels) into pieces.
