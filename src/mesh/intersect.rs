@@ -168,6 +168,24 @@ pub fn mesh_triangles_intersect(positions: &[DVec3], i1: [u32; 3], i2: [u32; 3])
     }
 }
 
+/// The pairs of triangles of `mesh` that cross (found over `bvh`), leaving
+/// out those marked degenerate.
+pub fn crossing_pairs(
+    mesh: &crate::mesh::Mesh,
+    bvh: &crate::mesh::bvh::Bvh,
+    degenerate: &[bool],
+) -> Vec<(u32, u32)> {
+    bvh.overlapping_pairs(&|i, j| {
+        !degenerate[i as usize]
+            && !degenerate[j as usize]
+            && mesh_triangles_intersect(
+                &mesh.positions,
+                mesh.triangles[i as usize],
+                mesh.triangles[j as usize],
+            )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -213,22 +231,4 @@ mod tests {
         assert!(mesh_triangles_intersect(&pos, [0, 1, 2], [0, 6, 7]));
         assert!(!mesh_triangles_intersect(&pos, [0, 1, 2], [2, 1, 0]));
     }
-}
-
-/// The pairs of triangles of `mesh` that cross (found over `bvh`), leaving
-/// out those marked degenerate.
-pub fn crossing_pairs(
-    mesh: &crate::mesh::Mesh,
-    bvh: &crate::mesh::bvh::Bvh,
-    degenerate: &[bool],
-) -> Vec<(u32, u32)> {
-    bvh.overlapping_pairs(&|i, j| {
-        !degenerate[i as usize]
-            && !degenerate[j as usize]
-            && mesh_triangles_intersect(
-                &mesh.positions,
-                mesh.triangles[i as usize],
-                mesh.triangles[j as usize],
-            )
-    })
 }
