@@ -167,15 +167,14 @@ impl Mesh {
     /// The mesh of `triangles` (indices into this mesh) with only the vertices
     /// they use, and those vertices' attributes.
     pub fn sub_mesh(&self, mut triangles: Vec<[u32; 3]>) -> Mesh {
-        let whole = self;
-        let mut map = vec![u32::MAX; whole.positions.len()];
+        let mut map = vec![u32::MAX; self.positions.len()];
         for t in &triangles {
             for &v in t {
                 map[v as usize] = 0;
             }
         }
         let mut next = 0u32;
-        let mut kept = Vec::with_capacity(whole.positions.len());
+        let mut kept = Vec::with_capacity(self.positions.len());
         for (k, slot) in map.iter_mut().enumerate() {
             if *slot == 0 {
                 *slot = next;
@@ -189,8 +188,8 @@ impl Mesh {
         triangles
             .par_iter_mut()
             .for_each(|t| *t = t.map(|v| map[v as usize]));
-        let mut mesh = Mesh::new(pick(&whole.positions, &kept), triangles);
-        let (a, b) = (&whole.attributes, &mut mesh.attributes);
+        let mut mesh = Mesh::new(pick(&self.positions, &kept), triangles);
+        let (a, b) = (&self.attributes, &mut mesh.attributes);
         b.normals = a.normals.as_deref().map(|v| pick(v, &kept));
         b.params = a.params.as_deref().map(|v| pick(v, &kept));
         b.colours = a.colours.as_deref().map(|v| pick(v, &kept));
