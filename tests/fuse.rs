@@ -177,7 +177,25 @@ fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("terebra.stl");
     shellprint::mesh::io::stl::write_stl(&solid.mesh, &path).unwrap();
-    assert_one_clean_solid(&shellprint::mesh::io::read::load_mesh(&path).unwrap());
+    let read = shellprint::mesh::io::read::load_mesh(&path).unwrap();
+    assert_one_clean_solid(&read);
+    // The columella is solid: before the core, an axial section had a
+    // V-shaped void about the axis between every two whorls.
+    let axis = solid.placement();
+    let (lo, hi) = read
+        .positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.z), b.max(p.z))
+        });
+    let hollow: Vec<f64> = (0..=40)
+        .map(|k| lo + (hi - lo) * (0.2 + 0.6 * k as f64 / 40.0))
+        .filter(|&z| !inside_by_parity(&read, DVec3::new(axis.x, axis.y, z)))
+        .collect();
+    assert!(
+        hollow.is_empty(),
+        "the axis is not inside the solid at heights {hollow:?}"
+    );
 
     let params = solid.mesh.attributes.params.as_ref().unwrap();
     // A vertex of the rows lies on its surface point exactly; one the
@@ -211,4 +229,32 @@ fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters
         "{checked} vertices on a sheet, {made} made by the union (worst {worst:.4} mm, tolerance {tol}), {derived} derived"
     );
     assert!(checked > params.len() / 2);
+}
+
+/// Whether `p` is inside a closed mesh: the parity of the crossings of a
+/// ray in a direction no face of a shell of revolution lines up with.
+fn inside_by_parity(mesh: &Mesh, p: DVec3) -> bool {
+    let dir = DVec3::new(1.0, 0.3137, 0.1771).normalize();
+    let mut crossings = 0;
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+        // Möller–Trumbore.
+        let (e1, e2) = (b - a, c - a);
+        let h = dir.cross(e2);
+        let det = e1.dot(h);
+        if det.abs() < 1e-14 {
+            continue;
+        }
+        let s = p - a;
+        let u = s.dot(h) / det;
+        let q = s.cross(e1);
+        let v = dir.dot(q) / det;
+        if u < 0.0 || v < 0.0 || u + v > 1.0 {
+            continue;
+        }
+        if e2.dot(q) / det > 0.0 {
+            crossings += 1;
+        }
+    }
+    crossings % 2 == 1
 }

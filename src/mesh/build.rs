@@ -6,6 +6,7 @@
 //! construction.
 
 use crate::error::{Error, Result};
+use crate::mesh::columella;
 use crate::mesh::pieces::{CutPlan, Fusion, crossing_pairs, fuse_pieces};
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
@@ -294,17 +295,22 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         let turn =
             |row: u32| (grid.theta[row as usize] - grid.theta[0]) / body.outer().whorl_period();
         let clock = std::time::Instant::now();
-        match fuse_pieces(&mut mesh, &assembly, &plan, body.sigma() < 0.0)? {
+        let cores = columella::cores(&mesh, body.thickness_mm());
+        let core_note = core_note(&cores, body.placement().z);
+        let extra = cores.into_iter().map(|c| c.mesh).collect();
+        match fuse_pieces(&mut mesh, &assembly, &plan, body.sigma() < 0.0, extra)? {
             Fusion::Fused {
                 mesh: united,
                 pieces,
             } => {
-                note = Some(format!(
-                    "whorls fused: {pieces} pieces united, {} → {} triangles, in {:.1} s",
-                    mesh.triangles.len(),
-                    united.triangles.len(),
-                    clock.elapsed().as_secs_f64()
-                ));
+                note = Some(
+                    format!(
+                        "whorls fused: {pieces} pieces united, {} → {} triangles, in {:.1} s",
+                        mesh.triangles.len(),
+                        united.triangles.len(),
+                        clock.elapsed().as_secs_f64()
+                    ) + &core_note,
+                );
                 mesh = united;
                 fused = true;
             }
@@ -313,9 +319,15 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
                 pieces,
                 rows,
                 pairs,
+                inner,
             } => {
+                let why = if inner {
+                    "the inner wall folds or crosses the wall within a whorl"
+                } else {
+                    "the outer wall or its chord sweeps over itself within a whorl, where the aperture reaches across the axis"
+                };
                 note = Some(format!(
-                    "whorls not fused: piece {} of {pieces} (turns {:.2}–{:.2} from the printed apex) crosses itself in {pairs} triangle pairs — the inner wall folds within a whorl (a limitation of this version)",
+                    "whorls not fused: piece {} of {pieces} (turns {:.2}–{:.2} from the printed apex) crosses itself in {pairs} triangle pairs — {why} (a limitation of this version)",
                     piece + 1,
                     turn(rows.0),
                     turn(rows.1)
@@ -343,6 +355,22 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         chord_tol_mm,
         fused,
     })
+}
+
+/// What filling the columella did, for the fusion's note (heights as
+/// printed: `lift` is the placement's z).
+fn core_note(cores: &[columella::Core], lift: f64) -> String {
+    if cores.is_empty() {
+        return "; columella left as modelled (the axis runs inside the shell for less than half its height: an umbilicus)".into();
+    }
+    let spans: Vec<String> = cores
+        .iter()
+        .map(|c| format!("{:.1}–{:.1} mm", c.z_range.0 + lift, c.z_range.1 + lift))
+        .collect();
+    format!(
+        "; columella filled solid about the axis at heights {}",
+        spans.join(", ")
+    )
 }
 
 /// Pieces per whorl when a shell is cut for fusion: each piece must not

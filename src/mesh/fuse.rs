@@ -177,7 +177,7 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
                 .unwrap_or_else(|| (c.unwrap_or_default().param(), DVec3::ZERO))
         })
         .unzip();
-    drop_flat_shells(&mut mesh);
+    drop_flat_shells_and_voids(&mut mesh);
     fill_missing_normals(&mesh, &mut normals);
     mesh.attributes.params = Some(params);
     mesh.attributes.normals = Some(normals);
@@ -186,8 +186,11 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
 
 /// Drops the shells of no volume the boolean may leave where several
 /// surfaces meet (a flat fold of a few triangles: no solid, but a second
-/// shell to every check). The vertices stay, unused.
-fn drop_flat_shells(mesh: &mut Mesh) {
+/// shell to every check), and the inward shells: voids the pieces enclose
+/// between them (left between whorls and the columella's core), which a
+/// real shell has solid and a print would fill with trapped powder or
+/// resin. The vertices stay, unused.
+fn drop_flat_shells_and_voids(mesh: &mut Mesh) {
     let (count, label) = crate::check::watertight::vertex_shell_labels(mesh);
     if count < 2 {
         return;
@@ -199,11 +202,11 @@ fn drop_flat_shells(mesh: &mut Mesh) {
         volume[l as usize] += a.dot(b.cross(c)) / 6.0;
         area[l as usize] += 0.5 * (b - a).cross(c - a).length();
     }
-    // Flat: thinner on average than a micrometre.
+    // Flat: thinner on average than a micrometre; a void: inward.
     let flat: Vec<bool> = volume
         .iter()
         .zip(&area)
-        .map(|(v, a)| v.abs() < 1e-3 * a)
+        .map(|(v, a)| v.abs() < 1e-3 * a || *v < 0.0)
         .collect();
     let mut l = label.iter();
     mesh.triangles

@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod bvh;
+mod columella;
 pub mod fuse;
 pub mod intersect;
 pub mod io;

@@ -17,11 +17,11 @@
 //! piece.
 
 use crate::error::Result;
-use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::fuse::unite_pieces;
 use crate::mesh::intersect;
 use crate::mesh::strips::{Assembly, RowRange};
+use crate::mesh::{Mesh, Sheet};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -49,21 +49,26 @@ pub(crate) enum Fusion {
         pieces: usize,
         rows: (u32, u32),
         pairs: usize,
+        /// Some crossing triangle lies on the inner wall (else only the
+        /// outer wall, its chord and caps cross).
+        inner: bool,
     },
 }
 
 /// Cuts the solid (`whole`: the assembly's vertices with their channels)
-/// into pieces and unites them, unless a piece crosses itself.
+/// into pieces and unites them with `extra` (closed solids that do not
+/// cross themselves: the columella's core), unless a piece crosses itself.
 pub(crate) fn fuse_pieces(
     whole: &mut Mesh,
     assembly: &Assembly,
     plan: &CutPlan,
     flip: bool,
+    extra: Vec<Mesh>,
 ) -> Result<Fusion> {
-    let pieces = cut_pieces(whole, assembly, plan, flip);
+    let mut pieces = cut_pieces(whole, assembly, plan, flip);
     let n = pieces.len();
-    let crossings: Vec<usize> = pieces.par_iter().map(crossing_pairs).collect();
-    if let Some(k) = crossings.iter().position(|&c| c > 0) {
+    let crossings: Vec<Vec<(u32, u32)>> = pieces.par_iter().map(piece_crossings).collect();
+    if let Some(k) = crossings.iter().position(|c| !c.is_empty()) {
         let first = if k == 0 { 0 } else { plan.rows[k - 1] };
         let last = if k + 1 == n {
             assembly.nt
@@ -74,17 +79,39 @@ pub(crate) fn fuse_pieces(
             piece: k,
             pieces: n,
             rows: (first, last),
-            pairs: crossings[k],
+            pairs: crossings[k].len(),
+            inner: touches_inner_wall(&pieces[k], &crossings[k]),
         });
     }
+    pieces.extend(extra);
     Ok(Fusion::Fused {
         mesh: unite_pieces(pieces)?,
         pieces: n,
     })
 }
 
-/// Pairs of triangles of `mesh` that cross (degenerate ones aside).
+/// How many pairs of triangles of `mesh` cross (degenerate ones aside).
 pub(crate) fn crossing_pairs(mesh: &Mesh) -> usize {
+    piece_crossings(mesh).len()
+}
+
+/// Whether any triangle of `pairs` has a corner on the inner wall.
+fn touches_inner_wall(mesh: &Mesh, pairs: &[(u32, u32)]) -> bool {
+    let Some(params) = mesh.attributes.params.as_deref() else {
+        return false;
+    };
+    pairs.iter().flat_map(|&(a, b)| [a, b]).any(|t| {
+        mesh.triangles[t as usize].iter().any(|&v| {
+            matches!(
+                params[v as usize].sheet,
+                Sheet::Inner | Sheet::InnerChord | Sheet::InnerJoint | Sheet::InnerCap
+            )
+        })
+    })
+}
+
+/// The pairs of triangles of `mesh` that cross (degenerate ones aside).
+fn piece_crossings(mesh: &Mesh) -> Vec<(u32, u32)> {
     let degenerate: Vec<bool> = mesh
         .triangles
         .par_iter()
@@ -93,7 +120,7 @@ pub(crate) fn crossing_pairs(mesh: &Mesh) -> usize {
             (b - a).cross(c - a).length_squared() == 0.0
         })
         .collect();
-    intersect::crossing_pairs(mesh, &Bvh::build(mesh), &degenerate).len()
+    intersect::crossing_pairs(mesh, &Bvh::build(mesh), &degenerate)
 }
 
 /// Cuts `whole` (its vertices and channels) into pieces.

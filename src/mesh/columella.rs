@@ -1,0 +1,378 @@
+//! The columella filled: a solid core about the coiling axis, united with
+//! the pieces of a fused shell.
+//!
+//! Tubes that do not reach the axis leave, once united, a helical channel
+//! between successive whorls on the axis side (the V-shaped voids of an
+//! axial section of terebra, the slit of oliva), whose tips come within
+//! hundredths of a millimetre of the suture grooves. A real shell's
+//! columella is solid there. The core fills those channels: from the axis
+//! outward, along rays in horizontal planes, it reaches over every void
+//! into the middle of the last stretch of solid before the ray meets the
+//! cavity or leaves the shell, so its own surface lies inside the wall and
+//! the union keeps the shell's surfaces untouched wherever there was no
+//! void.
+//!
+//! It is built only at heights where the axis itself is enclosed (solid
+//! above and below it on the axis), and only when that is at least half
+//! the shell's height: an open umbilicus (nautilus, argonauta, whose axis
+//! meets the shell only across the first whorls) is part of the shape and
+//! stays open.
+
+use crate::mesh::bvh::Bvh;
+use crate::mesh::{Mesh, Sheet, VertexParam};
+use glam::DVec3;
+use rayon::prelude::*;
+use std::f64::consts::TAU;
+
+/// Rays around the axis per height.
+const RAYS_AROUND: usize = 96;
+/// At most this many heights (long shells get coarser steps).
+const MAX_LEVELS: usize = 1200;
+/// Heights per wall thickness.
+const LEVELS_PER_WALL: f64 = 2.0;
+/// Fewest heights a core spans (shorter runs are left out).
+const MIN_RUN_LEVELS: usize = 3;
+/// The core never shrinks to the axis itself (its side would fold there).
+const MIN_RADIUS_MM: f64 = 0.05;
+/// The least share of the shell's height the enclosed axis must span for
+/// a core to be built.
+const MIN_AXIS_SHARE: f64 = 0.5;
+/// Vertical rays about the axis that judge whether it is enclosed.
+const AXIS_RAYS: usize = 8;
+/// How far off the axis its rays start.
+const AXIS_OFFSET_MM: f64 = 1e-3;
+
+/// A closed core about the z axis, one per run of heights where the axis
+/// is enclosed; empty when there is nothing to fill. `mesh` is the outward
+/// solid (its pieces may overlap: inside is a positive winding number).
+pub(crate) fn cores(mesh: &Mesh, thickness_mm: f64) -> Vec<Core> {
+    let Some(params) = mesh.attributes.params.as_deref() else {
+        return Vec::new();
+    };
+    let (lo, hi) = bounds_z(mesh);
+    if hi <= lo {
+        return Vec::new();
+    }
+    let levels =
+        (((hi - lo) / thickness_mm * LEVELS_PER_WALL).ceil() as usize).clamp(4, MAX_LEVELS);
+    let dz = (hi - lo) / levels as f64;
+    // Heights strictly inside the shell, half a step from either end.
+    let z_of = |i: usize| lo + dz * (i as f64 + 0.5);
+    let bvh = Bvh::build(mesh);
+    let cavity = |t: u32| {
+        mesh.triangles[t as usize].iter().any(|&v| {
+            matches!(
+                params[v as usize].sheet,
+                Sheet::Inner | Sheet::InnerChord | Sheet::InnerJoint | Sheet::InnerCap
+            )
+        })
+    };
+    // A planispiral shell's axis is enclosed only across its first whorls
+    // (nautilus, argonauta): rays in its coiling plane would run through
+    // the gaps between whorls that open into the umbilicus. The core is for
+    // shells whose axis runs inside them for most of their height.
+    let axis =
+        axis_span(mesh, &bvh, thickness_mm).filter(|(a, b)| b - a >= MIN_AXIS_SHARE * (hi - lo));
+    let reach: Vec<Option<Vec<(f64, VertexParam)>>> = (0..levels)
+        .into_par_iter()
+        .map(|i| {
+            let z = z_of(i);
+            if !axis.is_some_and(|(a, b)| a < z && z < b) {
+                return None;
+            }
+            (0..RAYS_AROUND)
+                .map(|j| {
+                    let phi = TAU * j as f64 / RAYS_AROUND as f64;
+                    let dir = DVec3::new(phi.cos(), phi.sin(), 0.0);
+                    fill_reach(mesh, &bvh, axis_point(z), dir, &cavity)
+                        .map(|(r, t)| (r, params[mesh.triangles[t as usize][0] as usize]))
+                })
+                .collect()
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < levels {
+        if reach[i].is_none() {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < levels && reach[i].is_some() {
+            i += 1;
+        }
+        if i - start >= MIN_RUN_LEVELS {
+            let rings: Vec<&Vec<(f64, VertexParam)>> = reach[start..i]
+                .iter()
+                .map(|r| r.as_ref().expect("in run"))
+                .collect();
+            out.push(build_core(&rings, z_of(start), dz));
+        }
+    }
+    out
+}
+
+/// One core, and the heights it spans (model z).
+pub(crate) struct Core {
+    pub mesh: Mesh,
+    pub z_range: (f64, f64),
+}
+
+/// The point of the axis at height z, a micrometre off it: rays along or
+/// from the exact axis run through the vertices and edges that lie on it
+/// (the apex, caps' centres), where a hit may be counted twice or not at
+/// all.
+fn axis_point(z: f64) -> DVec3 {
+    DVec3::new(AXIS_OFFSET_MM, 0.618 * AXIS_OFFSET_MM, z)
+}
+
+fn bounds_z(mesh: &Mesh) -> (f64, f64) {
+    mesh.positions
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.z), b.max(p.z))
+        })
+}
+
+/// Hits along a ray, nearest first, each with +1 where the ray leaves a
+/// solid and −1 where it enters one.
+fn signed_hits(mesh: &Mesh, bvh: &Bvh, origin: DVec3, dir: DVec3) -> Vec<(f64, i32, u32)> {
+    let mut hits = Vec::new();
+    bvh.for_each_hit(origin, dir, |h| {
+        let [a, b, c] = mesh.triangles[h.triangle as usize].map(|v| mesh.positions[v as usize]);
+        let d = (b - a).cross(c - a).dot(dir);
+        if d != 0.0 {
+            hits.push((h.t, if d > 0.0 { 1 } else { -1 }, h.triangle));
+        }
+    });
+    hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+    hits
+}
+
+/// Where the axis is enclosed: the heights between the lowest point where
+/// solid lies within `radius` of the axis and the highest (vertical rays on
+/// the axis and on a circle of that radius about it). A hole along the
+/// axis narrower than that (tubes that come close to the axis but do not
+/// cross it) counts as enclosed; a wider, open umbilicus does not.
+fn axis_span(mesh: &Mesh, bvh: &Bvh, radius: f64) -> Option<(f64, f64)> {
+    let (lo, _) = bounds_z(mesh);
+    let z0 = lo - 1.0;
+    let mut span: Option<(f64, f64)> = None;
+    let around = (0..AXIS_RAYS).map(|k| {
+        let phi = TAU * k as f64 / AXIS_RAYS as f64;
+        DVec3::new(radius * phi.cos(), radius * phi.sin(), 0.0)
+    });
+    for offset in std::iter::once(DVec3::ZERO).chain(around) {
+        let origin = axis_point(z0) + offset;
+        let mut w = 0;
+        for (t, sign, _) in signed_hits(mesh, bvh, origin, DVec3::Z) {
+            let before = w;
+            w -= sign;
+            if (before > 0) != (w > 0) {
+                let z = z0 + t;
+                span = Some(span.map_or((z, z), |(a, b)| (a.min(z), b.max(z))));
+            }
+        }
+    }
+    span.filter(|(a, b)| b > a)
+}
+
+/// How far the core reaches along one ray from the axis: the middle of the
+/// last stretch of solid before the ray first meets the cavity or leaves
+/// the shell for good, and the triangle it meets there. `None` when the
+/// ray meets no solid.
+fn fill_reach(
+    mesh: &Mesh,
+    bvh: &Bvh,
+    origin: DVec3,
+    dir: DVec3,
+    cavity: &impl Fn(u32) -> bool,
+) -> Option<(f64, u32)> {
+    let hits = signed_hits(mesh, bvh, origin, dir);
+    // Winding number beyond each hit (outside at the far end).
+    let total: i32 = hits.iter().map(|h| h.1).sum();
+    let mut w = total; // winding at the origin
+    let mut solid_from = if w > 0 { Some(0.0) } else { None };
+    let mut last_solid: Option<(f64, f64, u32)> = None;
+    for &(t, sign, tri) in &hits {
+        let before = w;
+        w -= sign;
+        if before <= 0 && w > 0 {
+            solid_from = Some(t);
+        } else if before > 0 && w <= 0 {
+            let a = solid_from.take().unwrap_or(0.0);
+            last_solid = Some((a, t, tri));
+            if cavity(tri) {
+                break;
+            }
+        }
+    }
+    last_solid.map(|(a, b, tri)| (0.5 * (a + b), tri))
+}
+
+/// The closed core through rings of reach (ring k at height z0 + k·dz):
+/// each radius the smallest of its neighbours', so the side stays within
+/// the solid between rays, and a fan at each end.
+fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
+    let (nz, na) = (rings.len(), RAYS_AROUND);
+    let radius = |k: usize, j: usize| {
+        let mut r = f64::INFINITY;
+        for dk in [-1i64, 0, 1] {
+            let kk = k as i64 + dk;
+            if kk < 0 || kk >= nz as i64 {
+                continue;
+            }
+            for dj in [na - 1, 0, 1] {
+                r = r.min(rings[kk as usize][(j + dj) % na].0);
+            }
+        }
+        r.max(MIN_RADIUS_MM)
+    };
+    let mut positions = Vec::with_capacity(nz * na + 2);
+    let mut params = Vec::with_capacity(nz * na + 2);
+    for (k, ring) in rings.iter().enumerate() {
+        let z = z0 + dz * k as f64;
+        for (j, &(_, param)) in ring.iter().enumerate() {
+            let phi = TAU * j as f64 / na as f64;
+            let r = radius(k, j);
+            positions.push(DVec3::new(r * phi.cos(), r * phi.sin(), z));
+            params.push(VertexParam {
+                sheet: Sheet::Derived,
+                ..param
+            });
+        }
+    }
+    let bottom = positions.len() as u32;
+    positions.push(DVec3::new(0.0, 0.0, z0));
+    params.push(VertexParam {
+        sheet: Sheet::Derived,
+        ..rings[0][0].1
+    });
+    let top = positions.len() as u32;
+    let z1 = z0 + dz * (nz - 1) as f64;
+    positions.push(DVec3::new(0.0, 0.0, z1));
+    params.push(VertexParam {
+        sheet: Sheet::Derived,
+        ..rings[nz - 1][0].1
+    });
+    let v = |k: usize, j: usize| (k * na + j % na) as u32;
+    let mut triangles = Vec::with_capacity(2 * nz * na);
+    for k in 0..nz - 1 {
+        for j in 0..na {
+            // Counter-clockwise seen from outside: φ grows, then z.
+            triangles.push([v(k, j), v(k, j + 1), v(k + 1, j + 1)]);
+            triangles.push([v(k, j), v(k + 1, j + 1), v(k + 1, j)]);
+        }
+    }
+    for j in 0..na {
+        triangles.push([bottom, v(0, j + 1), v(0, j)]);
+        triangles.push([top, v(nz - 1, j), v(nz - 1, j + 1)]);
+    }
+    let mut mesh = Mesh::new(positions, triangles);
+    mesh.attributes.normals = Some(vec![DVec3::ZERO; mesh.positions.len()]);
+    mesh.attributes.params = Some(params);
+    Core {
+        mesh,
+        z_range: (z0, z1),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two solid rings stacked on the axis with a gap between them that
+    /// reaches the axis: the core spans the enclosed stretch and stays
+    /// inside the rings' outer radius.
+    #[test]
+    fn core_of_a_hollow_tube_is_closed_outward_and_stays_inside_it() {
+        // A closed tube (a box-like annulus would do; use a cylinder with a
+        // coaxial hole plugged at both ends: outer radius 5, hole radius 2,
+        // z 0..10, plugs 0..2 and 8..10).
+        let mesh = plugged_tube(5.0, 2.0, 10.0, 2.0);
+        let cores = cores(&mesh, 1.0);
+        assert_eq!(cores.len(), 1);
+        let core = &cores[0].mesh;
+        let topo = core.topology();
+        assert_eq!(topo.boundary_edges, 0);
+        assert_eq!(topo.nonmanifold_edges, 0);
+        assert!(core.signed_volume() > 0.0);
+        // Reaches over the hole into the middle of the wall (3.5), never
+        // beyond the tube.
+        let rmax = core
+            .positions
+            .iter()
+            .map(|p| p.truncate().length())
+            .fold(0.0, f64::max);
+        assert!(rmax < 5.0 && rmax > 2.0, "{rmax}");
+        let (z0, z1) = cores[0].z_range;
+        assert!(z0 > 0.0 && z1 < 10.0 && z1 - z0 > 8.0, "{z0} {z1}");
+    }
+
+    /// A closed solid: the region between radii `hole` and `r` for
+    /// `plug` < z < h − `plug`, solid out to `r` at both ends (a sealed
+    /// hollow), as a triangulated polygon of revolution.
+    fn plugged_tube(r: f64, hole: f64, h: f64, plug: f64) -> Mesh {
+        // Profile in (ρ, z), counter-clockwise: the outline of the section
+        // right of the axis.
+        let profile = [
+            (0.0, 0.0),
+            (r, 0.0),
+            (r, h),
+            (0.0, h),
+            (0.0, h - plug),
+            (hole, h - plug),
+            (hole, plug),
+            (0.0, plug),
+        ];
+        revolve(&profile, 64)
+    }
+
+    /// The solid swept by a polygon (ρ ≥ 0, vertices on the axis allowed)
+    /// about the z axis.
+    fn revolve(profile: &[(f64, f64)], n: usize) -> Mesh {
+        let mut positions = Vec::new();
+        let mut index = Vec::new();
+        for &(rho, z) in profile {
+            if rho == 0.0 {
+                index.push(vec![positions.len() as u32; n]);
+                positions.push(DVec3::new(0.0, 0.0, z));
+            } else {
+                let base = positions.len() as u32;
+                index.push((0..n as u32).map(|j| base + j).collect());
+                for j in 0..n {
+                    let phi = TAU * j as f64 / n as f64;
+                    positions.push(DVec3::new(rho * phi.cos(), rho * phi.sin(), z));
+                }
+            }
+        }
+        let mut triangles = Vec::new();
+        let m = profile.len();
+        for a in 0..m {
+            let b = (a + 1) % m;
+            for j in 0..n {
+                let k = (j + 1) % n;
+                let (p, q, r2, s) = (index[a][j], index[a][k], index[b][k], index[b][j]);
+                for t in [[p, s, r2], [p, r2, q]] {
+                    if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                        triangles.push(t);
+                    }
+                }
+            }
+        }
+        let mut mesh = Mesh::new(positions, triangles);
+        if mesh.signed_volume() < 0.0 {
+            mesh.flip();
+        }
+        let params = vec![
+            VertexParam {
+                sheet: Sheet::Outer,
+                s: 0.0,
+                theta: 0.0
+            };
+            mesh.positions.len()
+        ];
+        mesh.attributes.params = Some(params);
+        mesh
+    }
+}
