@@ -3,6 +3,7 @@
 as the Markdown table in the README (issue 9).
 
     cargo build --release && python3 scripts/preset_matrix.py > /tmp/matrix.md
+    python3 scripts/preset_matrix.py terebra oliva   # only these rows
 
 Each cell: PASS or FAIL, the wall used, the turn of the spire where the apex
 was cut, triangles and the binary STL's size (when written), or why it failed.
@@ -60,6 +61,12 @@ def cell(preset: str, profile: str, out: Path) -> str:
 
 def main() -> int:
     presets = names("Shell presets")
+    if len(sys.argv) > 1:
+        unknown = [p for p in sys.argv[1:] if p not in presets]
+        if unknown:
+            print(f"unknown preset(s): {', '.join(unknown)}", file=sys.stderr)
+            return 2
+        presets = sys.argv[1:]
     print("| preset | " + " | ".join(PROFILES) + " |")
     print("|---|" + "---|" * len(PROFILES))
     passed = 0
