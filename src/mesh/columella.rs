@@ -60,12 +60,9 @@ pub(crate) fn cores(mesh: &Mesh, thickness_mm: f64) -> Vec<Core> {
     let z_of = |i: usize| lo + dz * (i as f64 + 0.5);
     let bvh = Bvh::build(mesh);
     let cavity = |t: u32| {
-        mesh.triangles[t as usize].iter().any(|&v| {
-            matches!(
-                params[v as usize].sheet,
-                Sheet::Inner | Sheet::InnerChord | Sheet::InnerJoint | Sheet::InnerCap
-            )
-        })
+        mesh.triangles[t as usize]
+            .iter()
+            .any(|&v| params[v as usize].sheet.bounds_cavity())
     };
     // A planispiral shell's axis is enclosed only across its first whorls
     // (nautilus, argonauta): rays in its coiling plane would run through

@@ -55,6 +55,16 @@ pub enum Sheet {
     Derived,
 }
 
+impl Sheet {
+    /// The inner wall and what closes it: the sheets that bound the cavity.
+    pub fn bounds_cavity(self) -> bool {
+        matches!(
+            self,
+            Sheet::Inner | Sheet::InnerChord | Sheet::InnerJoint | Sheet::InnerCap
+        )
+    }
+}
+
 /// A vertex's place on the solid: its sheet and its parameters there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VertexParam {

@@ -17,11 +17,11 @@
 //! piece.
 
 use crate::error::Result;
+use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::fuse::unite_pieces;
 use crate::mesh::intersect;
 use crate::mesh::strips::{Assembly, RowRange};
-use crate::mesh::{Mesh, Sheet};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -101,12 +101,9 @@ fn touches_inner_wall(mesh: &Mesh, pairs: &[(u32, u32)]) -> bool {
         return false;
     };
     pairs.iter().flat_map(|&(a, b)| [a, b]).any(|t| {
-        mesh.triangles[t as usize].iter().any(|&v| {
-            matches!(
-                params[v as usize].sheet,
-                Sheet::Inner | Sheet::InnerChord | Sheet::InnerJoint | Sheet::InnerCap
-            )
-        })
+        mesh.triangles[t as usize]
+            .iter()
+            .any(|&v| params[v as usize].sheet.bounds_cavity())
     })
 }
 
