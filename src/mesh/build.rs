@@ -6,8 +6,10 @@
 //! construction.
 
 use crate::error::{Error, Result};
-use crate::mesh::columella;
-use crate::mesh::pieces::{CutPlan, Fusion, crossing_pairs, fuse_pieces};
+use crate::mesh::bvh::Bvh;
+use crate::mesh::columella::{self, Columella};
+use crate::mesh::fuse::unite_pieces;
+use crate::mesh::pieces::{Cut, CutPlan, crossing_pairs, cut_for_fusion};
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
 use crate::mesh::{Mesh, Sheet, VertexParam};
@@ -286,7 +288,9 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     mesh.attributes.normals = Some(normals);
     mesh.attributes.params = Some(params);
     let (mut note, mut fused) = (None, false);
-    if !cuts.is_empty() && crossing_pairs(&mesh) > 0 {
+    // One BVH of the whole solid: the crossing test and the columella's rays.
+    let bvh = (!cuts.is_empty()).then(|| Bvh::build(&mesh));
+    if let Some(bvh) = bvh.filter(|bvh| crossing_pairs(&mesh, bvh) > 0) {
         let plan = CutPlan {
             rows: cuts.iter().map(|&c| c as u32).collect(),
             centres,
@@ -295,26 +299,25 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         let turn =
             |row: u32| (grid.theta[row as usize] - grid.theta[0]) / body.outer().whorl_period();
         let clock = std::time::Instant::now();
-        let cores = columella::cores(&mesh, body.thickness_mm());
-        let core_note = core_note(&cores, body.placement().z);
-        let extra = cores.into_iter().map(|c| c.mesh).collect();
-        match fuse_pieces(&mut mesh, &assembly, &plan, body.sigma() < 0.0, extra)? {
-            Fusion::Fused {
-                mesh: united,
-                pieces,
-            } => {
-                note = Some(
-                    format!(
-                        "whorls fused: {pieces} pieces united, {} → {} triangles, in {:.1} s",
-                        mesh.triangles.len(),
-                        united.triangles.len(),
-                        clock.elapsed().as_secs_f64()
-                    ) + &core_note,
-                );
+        match cut_for_fusion(&mut mesh, &assembly, &plan, body.sigma() < 0.0) {
+            Cut::Pieces(mut pieces) => {
+                let n = pieces.len();
+                let columella = columella::cores(&mesh, &bvh, body.thickness_mm());
+                let core_note = core_note(&columella, body.placement().z);
+                if let Columella::Filled(cores) = columella {
+                    pieces.extend(cores.into_iter().map(|c| c.mesh));
+                }
+                let united = unite_pieces(pieces)?;
+                note = Some(format!(
+                    "whorls fused: {n} pieces united, {} → {} triangles, in {:.1} s; {core_note}",
+                    mesh.triangles.len(),
+                    united.triangles.len(),
+                    clock.elapsed().as_secs_f64()
+                ));
                 mesh = united;
                 fused = true;
             }
-            Fusion::PieceCrosses {
+            Cut::PieceCrosses {
                 piece,
                 pieces,
                 rows,
@@ -359,18 +362,21 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
 
 /// What filling the columella did, for the fusion's note (heights as
 /// printed: `lift` is the placement's z).
-fn core_note(cores: &[columella::Core], lift: f64) -> String {
-    if cores.is_empty() {
-        return "; columella left as modelled (the axis runs inside the shell for less than half its height: an umbilicus)".into();
+fn core_note(columella: &Columella, lift: f64) -> String {
+    match columella {
+        Columella::Filled(cores) => {
+            let spans: Vec<String> = cores
+                .iter()
+                .map(|c| format!("{:.1}–{:.1} mm", c.z_range.0 + lift, c.z_range.1 + lift))
+                .collect();
+            format!(
+                "columella filled solid about the axis at heights {}",
+                spans.join(", ")
+            )
+        }
+        Columella::Umbilicus => "columella left as modelled (the axis runs inside the shell for less than half its height: an umbilicus)".into(),
+        Columella::NothingToFill => "columella left as modelled (no height where rays from the axis meet solid all around)".into(),
     }
-    let spans: Vec<String> = cores
-        .iter()
-        .map(|c| format!("{:.1}–{:.1} mm", c.z_range.0 + lift, c.z_range.1 + lift))
-        .collect();
-    format!(
-        "; columella filled solid about the axis at heights {}",
-        spans.join(", ")
-    )
 }
 
 /// Pieces per whorl when a shell is cut for fusion: each piece must not

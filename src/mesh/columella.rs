@@ -42,46 +42,60 @@ const AXIS_RAYS: usize = 8;
 /// How far off the axis its rays start.
 const AXIS_OFFSET_MM: f64 = 1e-3;
 
-/// A closed core about the z axis, one per run of heights where the axis
-/// is enclosed; empty when there is nothing to fill. `mesh` is the outward
-/// solid (its pieces may overlap: inside is a positive winding number).
-pub(crate) fn cores(mesh: &Mesh, thickness_mm: f64) -> Vec<Core> {
+/// What filling the columella found.
+pub(crate) enum Columella {
+    /// Closed cores about the z axis, one per run of heights where the axis
+    /// is enclosed.
+    Filled(Vec<Core>),
+    /// The axis runs inside the shell for less than half its height: an
+    /// umbilicus, left open.
+    Umbilicus,
+    /// The axis is enclosed, but no ray from it found solid all around at
+    /// three or more heights running.
+    NothingToFill,
+}
+
+/// The columella's cores for `mesh`, the outward solid (its pieces may
+/// overlap: inside is a positive winding number), over its `bvh`.
+pub(crate) fn cores(mesh: &Mesh, bvh: &Bvh, thickness_mm: f64) -> Columella {
     let Some(params) = mesh.attributes.params.as_deref() else {
-        return Vec::new();
+        return Columella::NothingToFill;
     };
     let (lo, hi) = bounds_z(mesh);
     if hi <= lo {
-        return Vec::new();
+        return Columella::NothingToFill;
     }
+    // A planispiral shell's axis is enclosed only across its first whorls
+    // (nautilus, argonauta): rays in its coiling plane would run through
+    // the gaps between whorls that open into the umbilicus. The core is for
+    // shells whose axis runs inside them for most of their height.
+    let Some(axis) =
+        axis_span(mesh, bvh, lo, thickness_mm).filter(|(a, b)| b - a >= MIN_AXIS_SHARE * (hi - lo))
+    else {
+        return Columella::Umbilicus;
+    };
     let levels =
         (((hi - lo) / thickness_mm * LEVELS_PER_WALL).ceil() as usize).clamp(4, MAX_LEVELS);
     let dz = (hi - lo) / levels as f64;
     // Heights strictly inside the shell, half a step from either end.
     let z_of = |i: usize| lo + dz * (i as f64 + 0.5);
-    let bvh = Bvh::build(mesh);
     let cavity = |t: u32| {
         mesh.triangles[t as usize]
             .iter()
             .any(|&v| params[v as usize].sheet.bounds_cavity())
     };
-    // A planispiral shell's axis is enclosed only across its first whorls
-    // (nautilus, argonauta): rays in its coiling plane would run through
-    // the gaps between whorls that open into the umbilicus. The core is for
-    // shells whose axis runs inside them for most of their height.
-    let axis =
-        axis_span(mesh, &bvh, thickness_mm).filter(|(a, b)| b - a >= MIN_AXIS_SHARE * (hi - lo));
     let reach: Vec<Option<Vec<(f64, VertexParam)>>> = (0..levels)
         .into_par_iter()
         .map(|i| {
             let z = z_of(i);
-            if !axis.is_some_and(|(a, b)| a < z && z < b) {
+            if !(axis.0 < z && z < axis.1) {
                 return None;
             }
             (0..RAYS_AROUND)
                 .map(|j| {
                     let phi = TAU * j as f64 / RAYS_AROUND as f64;
                     let dir = DVec3::new(phi.cos(), phi.sin(), 0.0);
-                    fill_reach(mesh, &bvh, axis_point(z), dir, &cavity)
+                    fill_reach(mesh, bvh, axis_point(z), dir, &cavity)
                         .map(|(r, t)| (r, params[mesh.triangles[t as usize][0] as usize]))
                 })
                 .collect()
@@ -106,7 +120,11 @@ pub(crate) fn cores(mesh: &Mesh, thickness_mm: f64) -> Vec<Core> {
             out.push(build_core(&rings, z_of(start), dz));
         }
     }
-    out
+    if out.is_empty() {
+        Columella::NothingToFill
+    } else {
+        Columella::Filled(out)
+    }
 }
 
 /// One core, and the heights it spans (model z).
@@ -123,11 +141,15 @@ fn axis_point(z: f64) -> DVec3 {
     DVec3::new(AXIS_OFFSET_MM, 0.618 * AXIS_OFFSET_MM, z)
 }
 
+/// The lowest and highest z of the vertices the triangles use (a mesh cut
+/// for fusion also holds its cuts' shifted copies).
 fn bounds_z(mesh: &Mesh) -> (f64, f64) {
-    mesh.positions
+    mesh.triangles
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.z), b.max(p.z))
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            let z = mesh.positions[v as usize].z;
+            (a.min(z), b.max(z))
         })
 }
 
@@ -148,11 +170,10 @@ fn signed_hits(mesh: &Mesh, bvh: &Bvh, origin: DVec3, dir: DVec3) -> Vec<(f64, i
 
 /// Where the axis is enclosed: the heights between the lowest point where
 /// solid lies within `radius` of the axis and the highest (vertical rays on
-/// the axis and on a circle of that radius about it). A hole along the
+/// the axis and on a circle of that radius about it, from below `lo`). A hole along the
 /// axis narrower than that (tubes that come close to the axis but do not
 /// cross it) counts as enclosed; a wider, open umbilicus does not.
-fn axis_span(mesh: &Mesh, bvh: &Bvh, radius: f64) -> Option<(f64, f64)> {
-    let (lo, _) = bounds_z(mesh);
+fn axis_span(mesh: &Mesh, bvh: &Bvh, lo: f64, radius: f64) -> Option<(f64, f64)> {
     let z0 = lo - 1.0;
     let mut span: Option<(f64, f64)> = None;
     let around = (0..AXIS_RAYS).map(|k| {
@@ -278,32 +299,47 @@ fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
 mod tests {
     use super::*;
 
-    /// Two solid rings stacked on the axis with a gap between them that
-    /// reaches the axis: the core spans the enclosed stretch and stays
-    /// inside the rings' outer radius.
+    /// A sealed hollow cylinder (outer radius 5, hole radius 2, z 0..10,
+    /// solid plugs 0..2 and 8..10): the core spans the enclosed stretch,
+    /// fills the hole and reaches into the middle of the wall (3.5 mm from
+    /// the axis, 2.5 in the plugs), never beyond the tube.
     #[test]
-    fn core_of_a_hollow_tube_is_closed_outward_and_stays_inside_it() {
-        // A closed tube (a box-like annulus would do; use a cylinder with a
-        // coaxial hole plugged at both ends: outer radius 5, hole radius 2,
-        // z 0..10, plugs 0..2 and 8..10).
+    fn core_of_a_hollow_tube_is_closed_outward_and_fills_the_hole() {
         let mesh = plugged_tube(5.0, 2.0, 10.0, 2.0);
-        let cores = cores(&mesh, 1.0);
+        let Columella::Filled(cores) = cores(&mesh, &Bvh::build(&mesh), 1.0) else {
+            panic!("no core in a sealed hollow");
+        };
         assert_eq!(cores.len(), 1);
         let core = &cores[0].mesh;
         let topo = core.topology();
         assert_eq!(topo.boundary_edges, 0);
         assert_eq!(topo.nonmanifold_edges, 0);
         assert!(core.signed_volume() > 0.0);
-        // Reaches over the hole into the middle of the wall (3.5), never
-        // beyond the tube.
-        let rmax = core
-            .positions
-            .iter()
-            .map(|p| p.truncate().length())
-            .fold(0.0, f64::max);
+        let radius = |p: &DVec3| p.truncate().length();
+        let rmax = core.positions.iter().map(radius).fold(0.0, f64::max);
         assert!(rmax < 5.0 && rmax > 2.0, "{rmax}");
+        // Away from the plugs (and the neighbours' minimum across them),
+        // the side stands in the middle of the wall: over the hole. The
+        // 64-gon's edges lie up to 1 − cos(π/64) = 0.12% inside the circle.
+        for p in core.positions.iter().filter(|p| p.z > 3.0 && p.z < 7.0) {
+            let r = radius(p);
+            if r > 0.0 {
+                assert!((3.49..=3.5 + 1e-9).contains(&r), "radius {r} at z {}", p.z);
+            }
+        }
         let (z0, z1) = cores[0].z_range;
         assert!(z0 > 0.0 && z1 < 10.0 && z1 - z0 > 8.0, "{z0} {z1}");
+    }
+
+    /// A ring about the axis (a square section from radius 3 to 5): the
+    /// axis never meets it, so nothing is filled.
+    #[test]
+    fn a_ring_keeps_its_hole() {
+        let ring = revolve(&[(3.0, 0.0), (5.0, 0.0), (5.0, 2.0), (3.0, 2.0)], 64);
+        assert!(matches!(
+            cores(&ring, &Bvh::build(&ring), 1.0),
+            Columella::Umbilicus
+        ));
     }
 
     /// A closed solid: the region between radii `hole` and `r` for

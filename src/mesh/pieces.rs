@@ -16,10 +16,8 @@
 //! most `shift` / 2 inside the surface, and both caps lie inside the other
 //! piece.
 
-use crate::error::Result;
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
-use crate::mesh::fuse::unite_pieces;
 use crate::mesh::intersect;
 use crate::mesh::strips::{Assembly, RowRange};
 use glam::DVec3;
@@ -38,12 +36,12 @@ pub(crate) struct CutPlan {
     pub shift_mm: f64,
 }
 
-/// What [`fuse_pieces`] did.
-pub(crate) enum Fusion {
-    /// The union of the pieces.
-    Fused { mesh: Mesh, pieces: usize },
-    /// A piece crosses itself (0-based; its first and last row): the
-    /// union would be wrong, so there is none.
+/// How the shell came apart for fusion.
+pub(crate) enum Cut {
+    /// Closed pieces, none crossing itself: operands for the union.
+    Pieces(Vec<Mesh>),
+    /// A piece crosses itself (0-based; its first and last row): a union
+    /// of it would be wrong, so there is none.
     PieceCrosses {
         piece: usize,
         pieces: usize,
@@ -55,44 +53,44 @@ pub(crate) enum Fusion {
     },
 }
 
-/// Cuts the solid (`whole`: the assembly's vertices with their channels)
-/// into pieces and unites them with `extra` (closed solids that do not
-/// cross themselves: the columella's core), unless a piece crosses itself.
-pub(crate) fn fuse_pieces(
+/// Cuts the solid (`whole`: the assembly's vertices with their channels;
+/// its triangles stay as they are) into pieces and tests each for
+/// crossing itself.
+pub(crate) fn cut_for_fusion(
     whole: &mut Mesh,
     assembly: &Assembly,
     plan: &CutPlan,
     flip: bool,
-    extra: Vec<Mesh>,
-) -> Result<Fusion> {
-    let mut pieces = cut_pieces(whole, assembly, plan, flip);
+) -> Cut {
+    let pieces = cut_pieces(whole, assembly, plan, flip);
     let n = pieces.len();
-    let crossings: Vec<Vec<(u32, u32)>> = pieces.par_iter().map(piece_crossings).collect();
-    if let Some(k) = crossings.iter().position(|c| !c.is_empty()) {
-        let first = if k == 0 { 0 } else { plan.rows[k - 1] };
-        let last = if k + 1 == n {
-            assembly.nt
-        } else {
-            plan.rows[k] + 1
-        };
-        return Ok(Fusion::PieceCrosses {
-            piece: k,
-            pieces: n,
-            rows: (first, last),
-            pairs: crossings[k].len(),
-            inner: touches_inner_wall(&pieces[k], &crossings[k]),
-        });
+    let crossings: Vec<Vec<(u32, u32)>> = pieces
+        .par_iter()
+        .map(|p| crossings(p, &Bvh::build(p)))
+        .collect();
+    match crossings.iter().position(|c| !c.is_empty()) {
+        None => Cut::Pieces(pieces),
+        Some(k) => {
+            let first = if k == 0 { 0 } else { plan.rows[k - 1] };
+            let last = if k + 1 == n {
+                assembly.nt
+            } else {
+                plan.rows[k] + 1
+            };
+            Cut::PieceCrosses {
+                piece: k,
+                pieces: n,
+                rows: (first, last),
+                pairs: crossings[k].len(),
+                inner: touches_inner_wall(&pieces[k], &crossings[k]),
+            }
+        }
     }
-    pieces.extend(extra);
-    Ok(Fusion::Fused {
-        mesh: unite_pieces(pieces)?,
-        pieces: n,
-    })
 }
 
-/// How many pairs of triangles of `mesh` cross (degenerate ones aside).
-pub(crate) fn crossing_pairs(mesh: &Mesh) -> usize {
-    piece_crossings(mesh).len()
+/// How many pairs of triangles of `mesh` (over its `bvh`) cross.
+pub(crate) fn crossing_pairs(mesh: &Mesh, bvh: &Bvh) -> usize {
+    crossings(mesh, bvh).len()
 }
 
 /// Whether any triangle of `pairs` has a corner on the inner wall.
@@ -108,7 +106,7 @@ fn touches_inner_wall(mesh: &Mesh, pairs: &[(u32, u32)]) -> bool {
 }
 
 /// The pairs of triangles of `mesh` that cross (degenerate ones aside).
-fn piece_crossings(mesh: &Mesh) -> Vec<(u32, u32)> {
+fn crossings(mesh: &Mesh, bvh: &Bvh) -> Vec<(u32, u32)> {
     let degenerate: Vec<bool> = mesh
         .triangles
         .par_iter()
@@ -117,7 +115,7 @@ fn piece_crossings(mesh: &Mesh) -> Vec<(u32, u32)> {
             (b - a).cross(c - a).length_squared() == 0.0
         })
         .collect();
-    intersect::crossing_pairs(mesh, &Bvh::build(mesh), &degenerate)
+    intersect::crossing_pairs(mesh, bvh, &degenerate)
 }
 
 /// Cuts `whole` (its vertices and channels) into pieces.

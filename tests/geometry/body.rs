@@ -56,7 +56,7 @@ fn every_vertex_lies_where_the_definition_puts_it() {
     for (name, spec, solid) in presets() {
         // The vertices the union made along the sutures lie on its
         // triangles, not on the definition (tests/fuse.rs checks them).
-        if crate::fused(solid) {
+        if solid.fused {
             continue;
         }
         let surfaces = spec.surfaces().unwrap();
@@ -157,12 +157,7 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
     for (name, _spec, solid) in presets() {
         // A fused solid's vertices along the sutures lie on its triangles,
         // not on a section (tests/fuse.rs checks those).
-        if solid
-            .body
-            .notes()
-            .iter()
-            .any(|n| n.starts_with("whorls fused"))
-        {
+        if solid.fused {
             continue;
         }
         let params = solid.mesh.attributes.params.as_ref().unwrap();
@@ -203,7 +198,7 @@ fn every_outer_edge_keeps_within_the_chord_tolerance() {
     for (name, spec, solid) in presets() {
         // A fused solid's edges along the sutures join two whorls' sheets
         // (tests/fuse.rs checks where its vertices lie).
-        if crate::fused(solid) {
+        if solid.fused {
             continue;
         }
         let tol = solid.chord_tol_mm;

@@ -38,15 +38,6 @@ pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
     })
 }
 
-/// Whether meshing fused the solid's whorls (its notes say so).
-pub fn fused(solid: &Solid) -> bool {
-    solid
-        .body
-        .notes()
-        .iter()
-        .any(|n| n.starts_with("whorls fused"))
-}
-
 /// Whether the body offsets its inner arc in the aperture's plane (README:
 /// open apertures of more than one whorl).
 pub fn in_plane(solid: &Solid) -> bool {
@@ -98,7 +89,7 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
     assert!(all.len() >= 22, "presets: {}", all.len());
     let mut failures = Vec::new();
     for (name, spec, solid) in all {
-        if fused(solid) {
+        if solid.fused {
             // The union of whorls: closed and one piece, but it may ring
             // an open umbilicus (genus 1), and its volume is less than the
             // flux integral, which counts the overlap twice (tests/fuse.rs
