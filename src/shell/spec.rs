@@ -4,6 +4,7 @@
 use crate::error::{Error, Result};
 use crate::pattern::SurfacePattern;
 use crate::shell::models::aperture::SplineAperture;
+use crate::shell::models::clearance::AxisClearance;
 use crate::shell::models::cortie::{Cortie, CortieAngles};
 use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed};
 use crate::shell::models::nodules::{Nodules, TorusRidges};
@@ -594,6 +595,23 @@ impl ShellSpec {
                         c.phi_deg.to_radians(),
                         (c.s_deg[0].to_radians(), c.s_deg[1].to_radians()),
                     )),
+                };
+                // A coiled shell's curve is held off the coiling axis where
+                // it would reach it (see `clearance`): such a section sweeps
+                // through itself. A limpet of part of a turn (diodora,
+                // patella) spans its axis by design and stays as modelled.
+                let coiled = c.theta_turns[1] - c.theta_turns[0] > 1.0;
+                let curve: Box<dyn GeneratingCurve> = match coiled {
+                    false => curve,
+                    true => match AxisClearance::around(
+                        curve,
+                        c.distance * c.beta_deg.to_radians().sin(),
+                        c.omega_deg.to_radians().cos(),
+                        c.mu_deg.to_radians().cos(),
+                    ) {
+                        Ok(held) => Box::new(held),
+                        Err(curve) => curve,
+                    },
                 };
                 Box::new(Cortie::new(
                     CortieAngles {

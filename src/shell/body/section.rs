@@ -6,12 +6,10 @@
 use crate::shell::surface::Surface;
 use glam::DVec3;
 
-/// The inner wall is offset within the aperture's plane where the base's
-/// normal tilts out of it by at most 30° (cos 0.866), along the normal
-/// where it tilts by 60° (cos 0.5) or more, blended between
-/// ([`Walls::inner_offset_in`]).
-const IN_PLANE_OFFSET_COS: f64 = 0.866;
-const NORMAL_OFFSET_COS: f64 = 0.5;
+/// Where the base's normal tilts more than 60° out of the aperture's
+/// plane (cos 0.5), the in-plane offset reaches no farther than twice the
+/// wall ([`Walls::inner_offset_in`]).
+const LEAST_IN_PLANE_COS: f64 = 0.5;
 
 /// Samples of a loop for its (length-weighted) centroid.
 const CENTROID_SAMPLES: usize = 1024;
@@ -70,33 +68,30 @@ impl<'a> Walls<'a> {
 
     /// The inward offset of the base at (s, θ). Unless `in_plane` (an open
     /// aperture of more than one whorl), along the base's normal by the
-    /// wall thickness. Otherwise as a
-    /// section of the aperture's plane (unit normal `plane_normal`) sees it: along the
-    /// in-plane part of the base's normal, as far as puts it the wall
-    /// thickness from the base's tangent plane, where the normal lies near
-    /// the plane; along the normal itself where it tilts far out of it (a
-    /// limpet's cone), blended between. Offsetting along the 3-D normal
-    /// everywhere steps out of the plane wherever the normal tilts along
-    /// growth, and near the coiling axis the inner wall of one row then
-    /// reaches past the next rows' and folds through itself (measured:
-    /// 4.4% of turritella's cavity, the chord corners of nautilus and
-    /// argonauta); in the plane each section's inner loop stays in its own
-    /// plane, as the chord's offset always did.
+    /// wall thickness. Otherwise as a section of the aperture's plane (unit
+    /// normal `plane_normal`) sees it: along the in-plane part of the
+    /// base's normal, as far as puts it the wall thickness from the base's
+    /// tangent plane (at most twice the wall, where the normal tilts far
+    /// out of the plane). Offsetting along the 3-D normal steps out of the
+    /// plane wherever the normal tilts along growth, and near the coiling
+    /// axis the inner wall of one row then reaches past the next rows' and
+    /// folds through itself (measured: 4.4% of turritella's cavity, the
+    /// chord corners of nautilus and argonauta). A first version blended
+    /// back to the 3-D normal where it tilted 30°–60° out of the plane; the
+    /// normal tilts that far exactly near the axis, and there the blended
+    /// inner wall left its plane by up to 0.5 rad of θ and crossed the
+    /// inner chord (achatina, oxystele, tonna, lyria: every piece with a
+    /// cavity crossed itself). In the plane, each section's inner loop
+    /// stays in its own plane, as the chord's offset always did.
     pub fn inner_offset_in(&self, s: f64, theta: f64, plane_normal: DVec3) -> (DVec3, DVec3) {
         let e = self.base.eval(s, theta);
         let n = self.sigma * e.normal();
-        if !self.in_plane {
+        let d = (n - n.dot(plane_normal) * plane_normal).normalize_or_zero();
+        if !self.in_plane || d == DVec3::ZERO {
             return (e.p - self.thickness_mm * n, -n);
         }
-        let d = (n - n.dot(plane_normal) * plane_normal).normalize_or_zero();
-        let cos = d.dot(n);
-        let w =
-            ((cos - NORMAL_OFFSET_COS) / (IN_PLANE_OFFSET_COS - NORMAL_OFFSET_COS)).clamp(0.0, 1.0);
-        let w = w * w * (3.0 - 2.0 * w);
-        let v = (w * d + (1.0 - w) * n).normalize_or_zero();
-        // v·n ≥ NORMAL_OFFSET_COS wherever w > 0, and is 1 where w = 0.
-        let reach = self.thickness_mm / v.dot(n).max(NORMAL_OFFSET_COS);
-        (e.p - reach * v, -n)
+        let reach = self.thickness_mm / d.dot(n).max(LEAST_IN_PLANE_COS);
+        (e.p - reach * d, -n)
     }
 
     /// The outer chord's point at λ (open apertures): from the aperture's

@@ -3,6 +3,7 @@
 //! publish (nodules, ridges) as height sources.
 
 pub mod aperture;
+pub mod clearance;
 pub mod cortie;
 pub mod curve;
 pub mod nodules;
