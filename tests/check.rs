@@ -1080,7 +1080,13 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
         .unwrap();
     assert!(pairs > 0, "{fail}");
     let (_, v) = check_file_json("hp-mjf-color", &stl);
-    assert_eq!(v["watertight"]["self_intersections"], pairs);
+    // The file holds single-precision coordinates: pairs that only graze
+    // may come out crossing or not once rounded, so the counts agree to 2%.
+    let in_file = v["watertight"]["self_intersections"].as_u64().unwrap();
+    assert!(
+        in_file.abs_diff(pairs) * 50 <= pairs,
+        "{in_file} pairs in the file, {pairs} in the generated mesh"
+    );
     let as_failure = |key: &str| {
         v[key]
             .as_array()

@@ -231,6 +231,25 @@ fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters
     assert!(checked > params.len() / 2);
 }
 
+/// Achatina's columellar corner lies 0.9% of the aperture's height from
+/// the coiling axis: before its curve was held off the axis (and its inner
+/// wall offset wholly in the section's plane), every piece crossed itself
+/// there and nothing was fused. Now the written file is one clean solid.
+#[test]
+fn achatina_held_off_the_axis_fuses_into_one_clean_solid() {
+    let profile = shellprint::printer::load("fdm-pla-0.4").unwrap();
+    let spec = shellprint::shell::presets::shell_preset("achatina").unwrap();
+    let (spec, _) =
+        shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
+    let solid = shellprint::prepare::build(&spec).unwrap();
+    assert!(solid.fused, "{:?}", solid.body.notes());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("achatina.stl");
+    shellprint::mesh::io::stl::write_stl(&solid.mesh, &path).unwrap();
+    let read = shellprint::mesh::io::read::load_mesh(&path).unwrap();
+    assert_one_clean_solid(&read);
+}
+
 /// Whether `p` is inside a closed mesh: the parity of the crossings of a
 /// ray in a direction no face of a shell of revolution lines up with.
 fn inside_by_parity(mesh: &Mesh, p: DVec3) -> bool {

@@ -361,13 +361,14 @@ impl ShellSpec {
 
     /// The θ range of the shell (radians), without building its surfaces.
     pub fn theta_range(&self) -> Result<(f64, f64)> {
-        Ok(self.model_surface()?.theta_range())
+        Ok(self.model_surface()?.0.theta_range())
     }
 
     /// The analytic surfaces, scaled so the longest side of the outer wall
     /// is `size_mm`.
     pub fn surfaces(&self) -> Result<ShellSurfaces> {
-        let model: Arc<dyn Surface> = Arc::from(self.model_surface()?);
+        let (model, held_note) = self.model_surface()?;
+        let model: Arc<dyn Surface> = Arc::from(model);
         let outward = outward_sign(model.as_ref());
         // The model's points and normals once: each round of the fixed point
         // below only evaluates the height.
@@ -413,7 +414,7 @@ impl ShellSpec {
             inner: model,
             factor: scale,
         });
-        let mut notes = Vec::new();
+        let mut notes: Vec<String> = held_note.into_iter().collect();
         let relief = match &self.relief {
             None => None,
             Some(r) => {
@@ -576,11 +577,13 @@ impl ShellSpec {
         }
     }
 
-    /// The model surface without relief, in model units.
-    fn model_surface(&self) -> Result<Box<dyn Surface>> {
+    /// The model surface without relief, in model units, and what building
+    /// it changed (a curve held off the axis).
+    fn model_surface(&self) -> Result<(Box<dyn Surface>, Option<String>)> {
         let hand = self.handedness.sign();
         let custom = self.aperture.as_ref().map(|a| a.curve()).transpose()?;
-        Ok(match &self.model {
+        let mut note = None;
+        let surface: Box<dyn Surface> = match &self.model {
             ModelSpec::Cortie(c) => {
                 let curve: Box<dyn GeneratingCurve> = match custom {
                     Some(spline) => Box::new(Transformed {
@@ -596,12 +599,14 @@ impl ShellSpec {
                         (c.s_deg[0].to_radians(), c.s_deg[1].to_radians()),
                     )),
                 };
-                // A coiled shell's curve is held off the coiling axis where
-                // it would reach it (see `clearance`): such a section sweeps
-                // through itself. A limpet of part of a turn (diodora,
-                // patella) spans its axis by design and stays as modelled.
+                // A coiled shell's open curve is held off the coiling axis
+                // where it would reach it (see `clearance`): such a section
+                // sweeps through itself. A limpet of part of a turn
+                // (diodora, patella) spans its axis by design, and a closed
+                // curve crossing it (precious-wentletrap) would have a whole
+                // arc flattened under its ribs: both stay as modelled.
                 let coiled = c.theta_turns[1] - c.theta_turns[0] > 1.0;
-                let curve: Box<dyn GeneratingCurve> = match coiled {
+                let curve: Box<dyn GeneratingCurve> = match coiled && !curve.closed() {
                     false => curve,
                     true => match AxisClearance::around(
                         curve,
@@ -609,7 +614,10 @@ impl ShellSpec {
                         c.omega_deg.to_radians().cos(),
                         c.mu_deg.to_radians().cos(),
                     ) {
-                        Ok(held) => Box::new(held),
+                        Ok(held) => {
+                            note = Some(held.note());
+                            Box::new(held)
+                        }
                         Err(curve) => curve,
                     },
                 };
@@ -651,7 +659,8 @@ impl ShellSpec {
                 handedness: hand,
                 theta_range: turns(t.theta_turns),
             }),
-        })
+        };
+        Ok((surface, note))
     }
 }
 

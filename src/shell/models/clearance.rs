@@ -44,6 +44,9 @@ pub struct AxisClearance<C> {
     pub clear: f64,
     /// Half-width of the blend (model units).
     pub blend: f64,
+    /// The curve's least radial coordinate as modelled, on its side
+    /// (negative: past the axis).
+    pub reach: f64,
 }
 
 /// The soft maximum's shape on x = (u − clear) / blend: 0 below −1, x
@@ -98,7 +101,25 @@ impl<C: GeneratingCurve> AxisClearance<C> {
             side,
             clear,
             blend,
+            reach: u_min,
         })
+    }
+}
+
+impl<C> AxisClearance<C> {
+    /// What holding the curve changed, for the summary.
+    pub fn note(&self) -> String {
+        let height = self.clear / CLEARANCE_OF_HEIGHT;
+        format!(
+            "aperture's columellar end held {:.0} % of its height off the coiling axis (it reached {:.1} % {}): a section on the axis sweeps through itself",
+            100.0 * CLEARANCE_OF_HEIGHT,
+            100.0 * self.reach.abs() / height,
+            if self.reach < 0.0 {
+                "past it"
+            } else {
+                "from it"
+            }
+        )
     }
 }
 
