@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::pattern::SurfacePattern;
 use crate::shell::models::aperture::SplineAperture;
-use crate::shell::models::clearance::AxisClearance;
+use crate::shell::models::clearance::hold_off_axis;
 use crate::shell::models::cortie::{Cortie, CortieAngles};
 use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed};
 use crate::shell::models::nodules::{Nodules, TorusRidges};
@@ -606,20 +606,17 @@ impl ShellSpec {
                 // curve crossing it (precious-wentletrap) would have a whole
                 // arc flattened under its ribs: both stay as modelled.
                 let coiled = c.theta_turns[1] - c.theta_turns[0] > 1.0;
-                let curve: Box<dyn GeneratingCurve> = match coiled && !curve.closed() {
-                    false => curve,
-                    true => match AxisClearance::around(
+                let curve = if coiled && !curve.closed() {
+                    let (held, what) = hold_off_axis(
                         curve,
                         c.distance * c.beta_deg.to_radians().sin(),
                         c.omega_deg.to_radians().cos(),
                         c.mu_deg.to_radians().cos(),
-                    ) {
-                        Ok(held) => {
-                            note = Some(held.note());
-                            Box::new(held)
-                        }
-                        Err(curve) => curve,
-                    },
+                    );
+                    note = what;
+                    held
+                } else {
+                    curve
                 };
                 Box::new(Cortie::new(
                     CortieAngles {

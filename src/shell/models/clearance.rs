@@ -9,13 +9,167 @@
 //! of such a shell is a solid a boolean can take, so none of it fuses. A
 //! real shell's columella stands at the axis, not across it.
 //!
-//! So the curve's radial coordinate u (distance from the axis in the
-//! section's rotating frame, u = A sin β + X cos Ω) is held at least
-//! `clear` from it by a C² soft maximum: unchanged where u ≥ clear + blend,
-//! `clear` where u ≤ clear − blend, a quartic between. Only X changes, so
-//! the derivatives follow by the chain rule and stay exact.
+//! So the curve is kept at least `clear` from the axis in its radial
+//! coordinate u (distance from the axis in the section's rotating frame,
+//! u = A sin β + X cos Ω). Where only an end of an open curve comes nearer
+//! (its columellar end: achatina, tonna, conus), the curve is trimmed
+//! there, at the s where u = clear, and the chord closes it from that
+//! point: the rest of the surface stays exactly as modelled. Elsewhere
+//! ([`AxisClearance`]) u is held by a C² soft maximum: unchanged where
+//! u ≥ clear + blend, `clear` where u ≤ clear − blend, a quartic between;
+//! only X changes, so the derivatives follow by the chain rule and stay
+//! exact. (The soft maximum alone flattened tonna's end, which meets the
+//! axis head-on, into a cluster of nearly coincident points whose normals
+//! folded its inner wall.)
 
 use super::curve::{CurveJet, GeneratingCurve};
+
+/// An open curve with its s-range shortened (its ends trimmed).
+pub struct Trimmed<C> {
+    pub curve: C,
+    pub s_range: (f64, f64),
+}
+
+impl<C: GeneratingCurve> GeneratingCurve for Trimmed<C> {
+    fn eval2(&self, s: f64, theta: f64) -> CurveJet {
+        self.curve.eval2(s, theta)
+    }
+    fn s_range(&self) -> (f64, f64) {
+        self.s_range
+    }
+    fn closed(&self) -> bool {
+        false
+    }
+}
+
+/// Bisection steps for a trim's s (to 2⁻⁶⁰ of a sample interval).
+const TRIM_STEPS: usize = 60;
+
+/// Holds an open curve off the axis (see the module): trimmed where only its
+/// ends come near, held by the soft maximum where the rest does, given back
+/// untouched where it keeps [`HOLD_WITHIN_OF_HEIGHT`] of its height from the
+/// axis. `cos_mu` projects Y onto the axis (for the aperture's height).
+/// Returns the curve and what was done, for the summary.
+pub fn hold_off_axis(
+    curve: Box<dyn GeneratingCurve>,
+    offset: f64,
+    cos_omega: f64,
+    cos_mu: f64,
+) -> (Box<dyn GeneratingCurve>, Option<String>) {
+    let Some(reach) = Reach::of(curve.as_ref(), offset, cos_omega, cos_mu) else {
+        return (curve, None);
+    };
+    let (s0, s1) = curve.s_range();
+    let v = |s: f64| reach.side * (offset + curve.eval(s, 0.0).x * cos_omega);
+    // The clear point between samples i (too near) and i + 1 (clear), or
+    // the other way round.
+    let root = |near: f64, far: f64| {
+        let (mut a, mut b) = (near, far);
+        for _ in 0..TRIM_STEPS {
+            let m = 0.5 * (a + b);
+            if v(m) < reach.clear {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        b
+    };
+    let n = reach.v.len() - 1;
+    let at = |i: usize| s0 + (s1 - s0) * i as f64 / n as f64;
+    let near = |i: usize| reach.v[i] < reach.clear;
+    let head = (0..=n).take_while(|&i| near(i)).count();
+    let tail = (0..=n).rev().take_while(|&i| near(i)).count();
+    let interior = (head..=n.saturating_sub(tail)).any(near);
+    if !interior && head + tail <= n / 2 && !curve.closed() {
+        let lo = if head > 0 {
+            root(at(head - 1), at(head))
+        } else {
+            s0
+        };
+        let hi = if tail > 0 {
+            root(at(n + 1 - tail), at(n - tail))
+        } else {
+            s1
+        };
+        let note = format!(
+            "aperture's columellar end trimmed where it comes within {:.0} % of its height of the coiling axis (s {:.1}°–{:.1}° of {:.1}°–{:.1}°; it reached {:.1} % {}): a section on the axis sweeps through itself",
+            100.0 * CLEARANCE_OF_HEIGHT,
+            lo.to_degrees(),
+            hi.to_degrees(),
+            s0.to_degrees(),
+            s1.to_degrees(),
+            100.0 * reach.least.abs() / reach.height,
+            if reach.least < 0.0 {
+                "past it"
+            } else {
+                "from it"
+            }
+        );
+        return (
+            Box::new(Trimmed {
+                curve,
+                s_range: (lo, hi),
+            }),
+            Some(note),
+        );
+    }
+    let held = AxisClearance {
+        curve,
+        offset,
+        cos_omega,
+        side: reach.side,
+        clear: reach.clear,
+        blend: reach.clear,
+        reach: reach.least,
+    };
+    let note = held.note();
+    (Box::new(held), Some(note))
+}
+
+/// How near a curve comes to the axis, from samples at θ = 0 (the curve's
+/// shape does not change with θ but by relief, which lives elsewhere).
+struct Reach {
+    /// side·u at the samples, s0 to s1.
+    v: Vec<f64>,
+    side: f64,
+    least: f64,
+    height: f64,
+    clear: f64,
+}
+
+impl Reach {
+    /// `None` when the curve keeps [`HOLD_WITHIN_OF_HEIGHT`] of its height
+    /// from the axis (or the geometry gives nothing to hold: no height,
+    /// Ω at 90° or more).
+    fn of(curve: &dyn GeneratingCurve, offset: f64, cos_omega: f64, cos_mu: f64) -> Option<Reach> {
+        let (s0, s1) = curve.s_range();
+        let (mut u, mut z_lo, mut z_hi) = (Vec::new(), f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..=SAMPLES {
+            let c = curve.eval(s0 + (s1 - s0) * i as f64 / SAMPLES as f64, 0.0);
+            u.push(offset + c.x * cos_omega);
+            z_lo = z_lo.min(c.y * cos_mu);
+            z_hi = z_hi.max(c.y * cos_mu);
+        }
+        let farthest = u
+            .iter()
+            .copied()
+            .fold(0.0, |a: f64, b| if b.abs() > a.abs() { b } else { a });
+        let side = if farthest < 0.0 { -1.0 } else { 1.0 };
+        let v: Vec<f64> = u.iter().map(|x| side * x).collect();
+        let least = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let height = z_hi - z_lo;
+        let clear = CLEARANCE_OF_HEIGHT * height;
+        let near = least < HOLD_WITHIN_OF_HEIGHT * height;
+        (near && cos_omega > 0.0 && clear.is_finite() && clear > 0.0).then_some(Reach {
+            v,
+            side,
+            least,
+            height,
+            clear,
+        })
+    }
+}
 
 /// Clearance from the axis, as a share of the aperture's height (also the
 /// blend's half-width). Measured on achatina, whose columellar corner is
@@ -68,40 +222,21 @@ fn soft_max(x: f64) -> (f64, f64, f64) {
 }
 
 impl<C: GeneratingCurve> AxisClearance<C> {
-    /// Wraps `curve` if any of it (or the chord closing an open one, which
-    /// runs between its ends) comes within [`HOLD_WITHIN_OF_HEIGHT`] of its
-    /// height of the axis, or crosses it;
-    /// otherwise gives it back untouched. `cos_mu` projects Y onto the axis
-    /// (for the aperture's height).
+    /// Wraps `curve` by the soft maximum alone if it comes within
+    /// [`HOLD_WITHIN_OF_HEIGHT`] of its height of the axis, or crosses it;
+    /// otherwise gives it back untouched.
     pub fn around(curve: C, offset: f64, cos_omega: f64, cos_mu: f64) -> Result<Self, C> {
-        let (s0, s1) = curve.s_range();
-        let (mut u, mut z_lo, mut z_hi) = (Vec::new(), f64::INFINITY, f64::NEG_INFINITY);
-        for i in 0..=SAMPLES {
-            let c = curve.eval(s0 + (s1 - s0) * i as f64 / SAMPLES as f64, 0.0);
-            u.push(offset + c.x * cos_omega);
-            z_lo = z_lo.min(c.y * cos_mu);
-            z_hi = z_hi.max(c.y * cos_mu);
-        }
-        let farthest = u
-            .iter()
-            .copied()
-            .fold(0.0, |a: f64, b| if b.abs() > a.abs() { b } else { a });
-        let side = if farthest < 0.0 { -1.0 } else { 1.0 };
-        let u_min = u.iter().map(|v| side * v).fold(f64::INFINITY, f64::min);
-        let clear = CLEARANCE_OF_HEIGHT * (z_hi - z_lo);
-        let blend = clear;
-        let near = u_min < HOLD_WITHIN_OF_HEIGHT * (z_hi - z_lo);
-        if !near || cos_omega <= 0.0 || !clear.is_finite() || clear <= 0.0 {
+        let Some(reach) = Reach::of(&curve, offset, cos_omega, cos_mu) else {
             return Err(curve);
-        }
+        };
         Ok(AxisClearance {
             curve,
             offset,
             cos_omega,
-            side,
-            clear,
-            blend,
-            reach: u_min,
+            side: reach.side,
+            clear: reach.clear,
+            blend: reach.clear,
+            reach: reach.least,
         })
     }
 }
@@ -213,6 +348,32 @@ mod tests {
                 (dd - c.dx_dss).abs() < 1e-3 * (1.0 + dd.abs()),
                 "x_ss at {s}"
             );
+        }
+    }
+
+    /// Tonna's curve (Cortie's Table 1: β = 0, so its s-start lies on the
+    /// axis, and it leaves it head-on) is trimmed at its columellar end:
+    /// the new end is the clearance from the axis, every point kept is the
+    /// modelled curve's, and the end moved by about clearance / radius.
+    #[test]
+    fn an_end_on_the_axis_is_trimmed_not_flattened() {
+        let (a, b) = (58.0, 50.0);
+        let range = ((-90f64).to_radians(), 60f64.to_radians());
+        let curve: Box<dyn GeneratingCurve> = Box::new(Ellipse::new(a, b, 0.0, range));
+        let (held, note) = hold_off_axis(curve, 0.0, 1.0, 1.0);
+        let note = note.expect("tonna's curve is held");
+        assert!(note.contains("trimmed"), "{note}");
+        let (s0, s1) = held.s_range();
+        assert_eq!(s1, range.1);
+        let raw = Ellipse::new(a, b, 0.0, range);
+        let height = b + raw.eval(range.1, 0.0).y; // from Y = −b up to the s-end
+        let clear = CLEARANCE_OF_HEIGHT * height;
+        assert!((held.eval(s0, 0.0).x - clear).abs() < 1e-9 * height);
+        // X = R cos s leaves the axis at speed b per radian.
+        assert!(((s0 - range.0) - clear / b).abs() < 0.01 * clear / b);
+        for i in 0..=100 {
+            let s = s0 + (s1 - s0) * i as f64 / 100.0;
+            assert_eq!(held.eval2(s, 0.0), raw.eval2(s, 0.0));
         }
     }
 
