@@ -231,23 +231,37 @@ fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters
     assert!(checked > params.len() / 2);
 }
 
-/// Achatina's columellar corner lies 0.9% of the aperture's height from
-/// the coiling axis: before its curve was held off the axis (and its inner
-/// wall offset wholly in the section's plane), every piece crossed itself
-/// there and nothing was fused. Now the written file is one clean solid.
-#[test]
-fn achatina_held_off_the_axis_fuses_into_one_clean_solid() {
+/// The project's own check of a preset's shell as `generate --profile
+/// fdm-pla-0.4` makes it, written and read back: one clean solid.
+fn assert_preset_fuses_clean(name: &str) {
     let profile = shellprint::printer::load("fdm-pla-0.4").unwrap();
-    let spec = shellprint::shell::presets::shell_preset("achatina").unwrap();
+    let spec = shellprint::shell::presets::shell_preset(name).unwrap();
     let (spec, _) =
         shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
     let solid = shellprint::prepare::build(&spec).unwrap();
-    assert!(solid.fused, "{:?}", solid.body.notes());
+    assert!(solid.fused, "{name}: {:?}", solid.body.notes());
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("achatina.stl");
+    let path = dir.path().join(format!("{name}.stl"));
     shellprint::mesh::io::stl::write_stl(&solid.mesh, &path).unwrap();
     let read = shellprint::mesh::io::read::load_mesh(&path).unwrap();
     assert_one_clean_solid(&read);
+}
+
+/// Achatina's columellar corner lies 0.9% of the aperture's height from
+/// the coiling axis: before its curve was held off the axis (and its inner
+/// wall offset wholly in the section's plane), every piece crossed itself
+/// there and nothing was fused.
+#[test]
+fn achatina_held_off_the_axis_fuses_into_one_clean_solid() {
+    assert_preset_fuses_clean("achatina");
+}
+
+/// Conus's aperture reaches 0.5% of its height past the axis: unfused it
+/// crossed itself in 11 092 triangle pairs (the example). Trimmed
+/// where it comes within 2% of the axis, it fuses.
+#[test]
+fn conus_trimmed_at_the_axis_fuses_into_one_clean_solid() {
+    assert_preset_fuses_clean("conus");
 }
 
 /// Whether `p` is inside a closed mesh: the parity of the crossings of a

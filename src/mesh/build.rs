@@ -7,11 +7,9 @@
 
 use crate::error::{Error, Result};
 use crate::mesh::bvh::Bvh;
-use crate::mesh::columella::{self, Columella};
-use crate::mesh::fuse::unite_pieces;
-use crate::mesh::pieces::{Cut, CutPlan, crossing_pairs, cut_for_fusion};
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
+use crate::mesh::whorls::{self, Fusion, fuse_whorls, may_reach_into_itself};
 use crate::mesh::{Mesh, Sheet, VertexParam};
 use crate::shell::body::{Cavity, Section, ShellBody};
 use crate::shell::overlap::WhorlOverlap;
@@ -251,19 +249,6 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         None => centre(t1, false, Sheet::LipCap),
     };
 
-    // A shell of more than a whorl may reach into itself: where it does,
-    // it is cut into pieces and united (see `pieces`).
-    let cuts = piece_cuts(body, &grid.theta, start_row);
-    // A cut's section with no cavity is closed by a fan to its centre.
-    let no_cavity = |i: usize| start_row.is_none_or(|i0| i < i0);
-    let centres: Vec<(Option<u32>, Option<u32>)> = cuts
-        .iter()
-        .map(|&c| {
-            let mut at = |i: usize| no_cavity(i).then(|| centre(grid.theta[i], false, Sheet::Cut));
-            (at(c), at(c + 1))
-        })
-        .collect();
-
     let assembly = Assembly {
         m: m as u32,
         nt: nt as u32,
@@ -287,57 +272,24 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
     mesh.attributes.normals = Some(normals);
     mesh.attributes.params = Some(params);
-    let (mut note, mut fused) = (None, false);
-    // One BVH of the whole solid: the crossing test and the columella's rays.
-    let bvh = (!cuts.is_empty()).then(|| Bvh::build(&mesh));
-    if let Some(bvh) = bvh.filter(|bvh| crossing_pairs(&mesh, bvh) > 0) {
-        let plan = CutPlan {
-            rows: cuts.iter().map(|&c| c as u32).collect(),
-            centres,
-            shift_mm: cut_shift_mm(chord_tol_mm, body.thickness_mm()),
-        };
-        let turn =
-            |row: u32| (grid.theta[row as usize] - grid.theta[0]) / body.outer().whorl_period();
-        let clock = std::time::Instant::now();
-        match cut_for_fusion(&mut mesh, &assembly, &plan, body.sigma() < 0.0) {
-            Cut::Pieces(mut pieces) => {
-                let n = pieces.len();
-                let columella = columella::cores(&mesh, &bvh, body.thickness_mm());
-                let core_note = core_note(&columella, body.placement().z);
-                if let Columella::Filled(cores) = columella {
-                    pieces.extend(cores.into_iter().map(|c| c.mesh));
-                }
-                let united = unite_pieces(pieces)?;
-                note = Some(format!(
-                    "whorls fused: {n} pieces united, {} → {} triangles, in {:.1} s; {core_note}",
-                    mesh.triangles.len(),
-                    united.triangles.len(),
-                    clock.elapsed().as_secs_f64()
-                ));
-                mesh = united;
-                fused = true;
-            }
-            Cut::PieceCrosses {
-                piece,
-                pieces,
-                rows,
-                pairs,
-                inner,
-            } => {
-                let why = if inner {
-                    "the inner wall folds or crosses the wall within a whorl"
-                } else {
-                    "the outer wall or its chord sweeps over itself within a whorl, where the aperture reaches across the axis"
-                };
-                note = Some(format!(
-                    "whorls not fused: piece {} of {pieces} (turns {:.2}–{:.2} from the printed apex) crosses itself in {pairs} triangle pairs — {why} (a limitation of this version)",
-                    piece + 1,
-                    turn(rows.0),
-                    turn(rows.1)
-                ));
-            }
+    // A shell of more than a whorl may reach into itself: where it does,
+    // it is cut into pieces and united (see `whorls`).
+    let fusion_rows = whorls::Rows {
+        theta: &grid.theta,
+        cavity_row: start_row,
+        assembly: &assembly,
+        chord_tol_mm,
+    };
+    let Fusion { note, fused } = if may_reach_into_itself(body, &fusion_rows) {
+        // One BVH of the whole solid: the crossing test and the columella's rays.
+        let bvh = Bvh::build(&mesh);
+        fuse_whorls(&mut mesh, &bvh, body, &fusion_rows)?
+    } else {
+        Fusion {
+            note: None,
+            fused: false,
         }
-    }
+    };
     compact(&mut mesh);
     let volume = mesh.signed_volume();
     if volume.is_nan() || volume <= 0.0 {
@@ -358,53 +310,6 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         chord_tol_mm,
         fused,
     })
-}
-
-/// What filling the columella did, for the fusion's note (heights as
-/// printed: `lift` is the placement's z).
-fn core_note(columella: &Columella, lift: f64) -> String {
-    match columella {
-        Columella::Filled(cores) => {
-            let spans: Vec<String> = cores
-                .iter()
-                .map(|c| format!("{:.1}–{:.1} mm", c.z_range.0 + lift, c.z_range.1 + lift))
-                .collect();
-            format!(
-                "columella filled solid about the axis at heights {}",
-                spans.join(", ")
-            )
-        }
-        Columella::Umbilicus => "columella left as modelled (the axis runs inside the shell for less than half its height: an umbilicus)".into(),
-        Columella::NothingToFill => "columella left as modelled (no height where rays from the axis meet solid all around)".into(),
-    }
-}
-
-/// Pieces per whorl when a shell is cut for fusion: each piece must not
-/// reach into itself, and whorls overlap a whorl apart, so a piece spans
-/// less than one.
-const PIECES_PER_WHORL: f64 = 2.0;
-
-/// How far a cut's caps are pulled inside the wall: the union's surface
-/// dips by half this across the cut's strip, so a quarter of the chord
-/// tolerance (and well within the wall).
-fn cut_shift_mm(chord_tol_mm: f64, thickness_mm: f64) -> f64 {
-    (0.25 * chord_tol_mm).min(0.05 * thickness_mm)
-}
-
-/// The rows a shell is cut at for fusion: about every half whorl, never
-/// at the first row, the last two, nor where the cavity starts.
-fn piece_cuts(body: &ShellBody, theta: &[f64], cavity_row: Option<usize>) -> Vec<usize> {
-    let nt = theta.len() - 1;
-    let step = body.outer().whorl_period() / PIECES_PER_WHORL;
-    let (t0, t1) = (theta[0], theta[nt]);
-    let count = ((t1 - t0) / step).ceil() as usize;
-    let mut cuts: Vec<usize> = (1..count)
-        .map(|k| theta.partition_point(|&t| t < t0 + k as f64 * step).min(nt))
-        .map(|i| if Some(i) == cavity_row { i + 1 } else { i })
-        .filter(|&i| i > 0 && i + 1 < nt)
-        .collect();
-    cuts.dedup();
-    cuts
 }
 
 /// Most rounds of row refinement (each halves the strips that fail).

@@ -10,6 +10,7 @@ pub mod io;
 mod pieces;
 mod strips;
 pub mod tessellate;
+mod whorls;
 
 use glam::DVec3;
 use rayon::prelude::*;

@@ -11,11 +11,15 @@
 //!
 //! So the curve is kept at least `clear` from the axis in its radial
 //! coordinate u (distance from the axis in the section's rotating frame,
-//! u = A sin β + X cos Ω). Where only an end of an open curve comes nearer
-//! (its columellar end: achatina, tonna, conus), the curve is trimmed
-//! there, at the s where u = clear, and the chord closes it from that
-//! point: the rest of the surface stays exactly as modelled. Elsewhere
-//! ([`AxisClearance`]) u is held by a C² soft maximum: unchanged where
+//! u = A sin β + X cos Ω). Where an open curve reaches the axis (touches
+//! or crosses it) only near an end (its columellar end: tonna, conus), the
+//! curve is trimmed there, at the s where u = clear, and the chord closes
+//! it from that point: the rest of the surface stays exactly as modelled.
+//! Where it only comes near the axis (achatina, oxystele), or reaches it
+//! away from its ends, ([`AxisClearance`]) u is held by a C² soft maximum
+//! instead (measured: trimmed, achatina's union came out of the boolean
+//! crossing itself in 62 triangle pairs at every cut tried; held, it is
+//! clean): unchanged where
 //! u ≥ clear + blend, `clear` where u ≤ clear − blend, a quartic between;
 //! only X changes, so the derivatives follow by the chain rule and stay
 //! exact. (The soft maximum alone flattened tonna's end, which meets the
@@ -81,7 +85,8 @@ pub fn hold_off_axis(
     let head = (0..=n).take_while(|&i| near(i)).count();
     let tail = (0..=n).rev().take_while(|&i| near(i)).count();
     let interior = (head..=n.saturating_sub(tail)).any(near);
-    if !interior && head + tail <= n / 2 && !curve.closed() {
+    let reaches = reach.least < REACHES_OF_HEIGHT * reach.height;
+    if reaches && !interior && head + tail <= n / 2 && !curve.closed() {
         let lo = if head > 0 {
             root(at(head - 1), at(head))
         } else {
@@ -181,6 +186,9 @@ pub const CLEARANCE_OF_HEIGHT: f64 = 0.02;
 /// lyria at 3% fuse as they are, and oliva's union came out with crossing
 /// triangles when held).
 pub const HOLD_WITHIN_OF_HEIGHT: f64 = 0.01;
+/// A curve nearer the axis than this share of its height reaches it (tonna's
+/// touches it exactly): such an end is trimmed rather than held.
+pub const REACHES_OF_HEIGHT: f64 = 0.001;
 /// Samples of the curve when deciding whether it comes near the axis.
 const SAMPLES: usize = 1024;
 

@@ -1,0 +1,232 @@
+//! Fusing a shell whose whorls reach into each other: cut it into pieces,
+//! fill the columella, unite, and check what the boolean gave back.
+//!
+//! `boolmesh` (like the Manifold it ports) can hand back a union whose
+//! triangles cross in a few places, though every operand was clean
+//! (measured: achatina 64 pairs, tonna 4, with all pieces clean; Manifold's
+//! own issue #970 traces such cases to its edge-collapse pass). The
+//! union's crossings depend on where the cuts fall, so a crossing union is
+//! cut again a share of a piece further along, at most
+//! [`FUSION_ATTEMPTS`] times in all, and the cleanest union kept.
+
+use crate::error::Result;
+use crate::mesh::bvh::Bvh;
+use crate::mesh::columella::{self, Columella};
+use crate::mesh::fuse::unite_pieces;
+use crate::mesh::pieces::{Cut, CutPlan, crossing_pairs, cut_for_fusion};
+use crate::mesh::strips::Assembly;
+use crate::mesh::{Mesh, Sheet, VertexParam};
+use crate::shell::body::ShellBody;
+use glam::DVec3;
+
+/// Pieces per whorl when a shell is cut for fusion: each piece must not
+/// reach into itself, and whorls overlap a whorl apart, so a piece spans
+/// less than one.
+const PIECES_PER_WHORL: f64 = 2.0;
+/// Cuts tried in all when the union comes back crossing itself (each
+/// attempt costs a whole union).
+const FUSION_ATTEMPTS: usize = 3;
+
+/// What fusing did: the summary's note, and whether the mesh is now the
+/// union.
+pub(crate) struct Fusion {
+    pub note: Option<String>,
+    pub fused: bool,
+}
+
+/// The shell as rows (its θ per row, where the cavity starts) and as
+/// assembled strips.
+pub(crate) struct Rows<'a> {
+    pub theta: &'a [f64],
+    pub cavity_row: Option<usize>,
+    pub assembly: &'a Assembly<'a>,
+    pub chord_tol_mm: f64,
+}
+
+/// Whether the shell is long enough to be cut at all.
+pub(crate) fn may_reach_into_itself(body: &ShellBody, rows: &Rows) -> bool {
+    !piece_cuts(body, rows, 0.0).is_empty()
+}
+
+/// Fuses `mesh` (the assembled shell, over its `bvh`) where its whorls
+/// cross: replaces it by the union, or leaves it and says why not.
+pub(crate) fn fuse_whorls(
+    mesh: &mut Mesh,
+    bvh: &Bvh,
+    body: &ShellBody,
+    rows: &Rows,
+) -> Result<Fusion> {
+    if crossing_pairs(mesh, bvh) == 0 {
+        return Ok(Fusion {
+            note: None,
+            fused: false,
+        });
+    }
+    let turn = |row: u32| (rows.theta[row as usize] - rows.theta[0]) / body.outer().whorl_period();
+    let clock = std::time::Instant::now();
+    let triangles_in = mesh.triangles.len();
+    let mut columella: Option<(Columella, String)> = None;
+    let mut best: Option<(Mesh, usize, usize)> = None;
+    let mut first_crossing = 0;
+    let mut attempts = 0;
+    for attempt in 0..FUSION_ATTEMPTS {
+        attempts = attempt + 1;
+        let phase = attempt as f64 / FUSION_ATTEMPTS as f64;
+        let plan = cut_plan(mesh, body, rows, phase);
+        let mut pieces = match cut_for_fusion(mesh, rows.assembly, &plan, body.sigma() < 0.0) {
+            Cut::Pieces(pieces) => pieces,
+            Cut::PieceCrosses {
+                piece,
+                pieces,
+                rows: (first, last),
+                pairs,
+                inner,
+            } => {
+                if best.is_some() {
+                    break; // this cut's pieces cross: keep the union made
+                }
+                let why = if inner {
+                    "the inner wall folds or crosses the wall within a whorl"
+                } else {
+                    "the outer wall or its chord sweeps over itself within a whorl, where the aperture reaches across the axis"
+                };
+                return Ok(Fusion {
+                    note: Some(format!(
+                        "whorls not fused: piece {} of {pieces} (turns {:.2}–{:.2} from the printed apex) crosses itself in {pairs} triangle pairs — {why} (a limitation of this version)",
+                        piece + 1,
+                        turn(first),
+                        turn(last)
+                    )),
+                    fused: false,
+                });
+            }
+        };
+        let n = pieces.len();
+        let (cores, _) = columella.get_or_insert_with(|| {
+            let c = columella::cores(mesh, bvh, body.thickness_mm());
+            let note = core_note(&c, body.placement().z);
+            (c, note)
+        });
+        if let Columella::Filled(cores) = cores {
+            pieces.extend(cores.iter().map(|c| c.mesh.clone()));
+        }
+        let united = unite_pieces(pieces)?;
+        let crossing = crossing_pairs(&united, &Bvh::build(&united));
+        if attempt == 0 {
+            first_crossing = crossing;
+        }
+        if best.as_ref().is_none_or(|b| crossing < b.1) {
+            best = Some((united, crossing, n));
+        }
+        if crossing == 0 {
+            break;
+        }
+    }
+    let Some((united, crossing, n)) = best else {
+        unreachable!("the first attempt either unites or returns");
+    };
+    let core_note = columella.map(|c| c.1).unwrap_or_default();
+    let retried = match (attempts, crossing) {
+        (1, _) => String::new(),
+        (_, 0) => format!(
+            " (cut {} times: the boolean's first union crossed itself in {first_crossing} triangle pairs)",
+            attempts
+        ),
+        (_, k) => format!(
+            " (cut {attempts} times; the best union still crosses itself in {k} triangle pairs, first {first_crossing}: a limitation of the boolean on this shell)"
+        ),
+    };
+    let note = format!(
+        "whorls fused: {n} pieces united, {triangles_in} → {} triangles, in {:.1} s{retried}; {core_note}",
+        united.triangles.len(),
+        clock.elapsed().as_secs_f64()
+    );
+    *mesh = united;
+    Ok(Fusion {
+        note: Some(note),
+        fused: true,
+    })
+}
+
+/// The cuts at `phase` (a share of a piece's span past the regular cuts),
+/// with a fan centre appended to `mesh` for each cut section that has no
+/// cavity.
+fn cut_plan(mesh: &mut Mesh, body: &ShellBody, rows: &Rows, phase: f64) -> CutPlan {
+    let cuts = piece_cuts(body, rows, phase);
+    let no_cavity = |i: usize| rows.cavity_row.is_none_or(|i0| i < i0);
+    let s_mid = {
+        let (s0, s1) = body.outer().s_range();
+        0.5 * (s0 + s1)
+    };
+    let mut centre = |i: usize| -> Option<u32> {
+        if !no_cavity(i) {
+            return None;
+        }
+        let theta = rows.theta[i];
+        mesh.positions.push(body.cap_centre(theta, false));
+        let a = &mut mesh.attributes;
+        if let Some(n) = a.normals.as_mut() {
+            n.push(DVec3::ZERO);
+        }
+        if let Some(p) = a.params.as_mut() {
+            p.push(VertexParam {
+                sheet: Sheet::Cut,
+                s: s_mid,
+                theta,
+            });
+        }
+        Some((mesh.positions.len() - 1) as u32)
+    };
+    let centres = cuts.iter().map(|&c| (centre(c), centre(c + 1))).collect();
+    CutPlan {
+        rows: cuts.iter().map(|&c| c as u32).collect(),
+        centres,
+        shift_mm: cut_shift_mm(rows.chord_tol_mm, body.thickness_mm()),
+    }
+}
+
+/// What filling the columella did, for the fusion's note (heights as
+/// printed: `lift` is the placement's z).
+fn core_note(columella: &Columella, lift: f64) -> String {
+    match columella {
+        Columella::Filled(cores) => {
+            let spans: Vec<String> = cores
+                .iter()
+                .map(|c| format!("{:.1}–{:.1} mm", c.z_range.0 + lift, c.z_range.1 + lift))
+                .collect();
+            format!(
+                "columella filled solid about the axis at heights {}",
+                spans.join(", ")
+            )
+        }
+        Columella::Umbilicus => "columella left as modelled (the axis runs inside the shell for less than half its height: an umbilicus)".into(),
+        Columella::NothingToFill => "columella left as modelled (no height where rays from the axis meet solid all around)".into(),
+    }
+}
+
+/// How far a cut's caps are pulled inside the wall: the union's surface
+/// dips by half this across the cut's strip, so a quarter of the chord
+/// tolerance (and well within the wall).
+fn cut_shift_mm(chord_tol_mm: f64, thickness_mm: f64) -> f64 {
+    (0.25 * chord_tol_mm).min(0.05 * thickness_mm)
+}
+
+/// The rows a shell is cut at for fusion: about every half whorl (shifted
+/// by `phase` of that), never at the first row, the last two, nor where
+/// the cavity starts.
+fn piece_cuts(body: &ShellBody, rows: &Rows, phase: f64) -> Vec<usize> {
+    let theta = rows.theta;
+    let nt = theta.len() - 1;
+    let step = body.outer().whorl_period() / PIECES_PER_WHORL;
+    let (t0, t1) = (theta[0], theta[nt]);
+    let count = ((t1 - t0) / step).ceil() as usize;
+    let mut cuts: Vec<usize> = (1..count + 1)
+        .map(|k| t0 + (k as f64 - 1.0 + phase.clamp(0.0, 1.0)) * step)
+        .filter(|&t| t > t0 && t < t1)
+        .map(|t| theta.partition_point(|&x| x < t).min(nt))
+        .map(|i| if Some(i) == rows.cavity_row { i + 1 } else { i })
+        .filter(|&i| i > 0 && i + 1 < nt)
+        .collect();
+    cuts.dedup();
+    cuts
+}
