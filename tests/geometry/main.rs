@@ -40,6 +40,13 @@ pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
 
 /// Whether the body offsets its inner arc in the aperture's plane (README:
 /// open apertures of more than one whorl).
+/// Whether the spec's sections lie in planes through the coiling axis
+/// (Cortie's model with μ = Ω = 0; by the formula: the curve's (X, Y) then
+/// enter only the radial and axial coordinates).
+pub fn meridian(spec: &ShellSpec) -> bool {
+    matches!(&spec.model, ModelSpec::Cortie(c) if c.mu_deg == 0.0 && c.omega_deg == 0.0)
+}
+
 pub fn in_plane(solid: &Solid) -> bool {
     let (t0, t1) = solid.body.theta_range();
     !solid.body.closed() && t1 - t0 > solid.body.outer().whorl_period()
@@ -112,6 +119,7 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
             t: solid.thickness_mm(),
             closed: surfaces.outer.s_closed(),
             in_plane: in_plane(solid),
+            meridian: meridian(spec),
         };
         let theta = surfaces.outer.theta_range();
         let panels = (arc_panels(spec), outer_theta_panels(spec, theta), 192);

@@ -144,7 +144,11 @@ fn displaced_surfaces_have_exact_first_derivatives_for_every_relief_preset() {
 }
 
 /// Cortie with μ = Ω = 0: the aperture's plane map is then an isometry.
-const PLAIN_CORTIE: &str = "kind = \"cortie\"\nalpha_deg = 85\nbeta_deg = 10\nphi_deg = 20\ns_deg = [0, 360]\ntheta_turns = [0, 4]\nA = 10\na = 4\nb = 3";
+/// A Cortie model whose apertures keep clear of the coiling axis (A sin β ≈
+/// 6.9 against a curve 4 × 3 wide): an open curve nearer it would be held
+/// off the axis (`shell::models::clearance`) and the nodules' known height
+/// below would be against a changed perimeter.
+const PLAIN_CORTIE: &str = "kind = \"cortie\"\nalpha_deg = 85\nbeta_deg = 10\nphi_deg = 20\ns_deg = [0, 360]\ntheta_turns = [0, 4]\nA = 40\na = 4\nb = 3";
 
 fn nodule_spec(model: &str, aperture: &str) -> ShellSpec {
     let nodules = "[model.nodules]\nheight = 0.3\nposition_deg = 90\nwidth_s_deg = 40\nwidth_theta_deg = 15\nper_turn = 6\n";

@@ -96,6 +96,9 @@ pub struct ShellBody {
     /// The spire was cut (`wall.apex_min_width_mm`): the apex cap is a low
     /// cone rather than flat.
     apex_cut: bool,
+    /// Every section lies in a plane through the coiling axis (Cortie with
+    /// μ = Ω = 0): the inner wall may be offset wholly in that plane.
+    meridian: bool,
     /// What building the surfaces changed (relief lowered or blunted).
     notes: Vec<String>,
 }
@@ -190,8 +193,10 @@ impl ShellBody {
             placement: DVec3::ZERO,
             overlap: WhorlOverlap::default(),
             apex_cut: false,
+            meridian: false,
             notes: Vec::new(),
         };
+        body.meridian = section::sections_contain_axis(body.base.as_ref(), theta_range);
         body.apex_point = body.loop_is_point(theta_range.0);
         body.cavity =
             fit::cavity_start(&body.walls(), theta_range, inner_turns).map(|theta_start| Cavity {
@@ -294,6 +299,7 @@ impl ShellBody {
             // pieces still crossed.
             in_plane: !self.closed
                 && self.theta_range.1 - self.theta_range.0 > self.outer.whorl_period(),
+            meridian: self.meridian,
         }
     }
 

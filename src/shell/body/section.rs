@@ -6,10 +6,20 @@
 use crate::shell::surface::Surface;
 use glam::DVec3;
 
-/// Where the base's normal tilts more than 60° out of the aperture's
-/// plane (cos 0.5), the in-plane offset reaches no farther than twice the
-/// wall ([`Walls::inner_offset_in`]).
-const LEAST_IN_PLANE_COS: f64 = 0.5;
+/// The inner wall is offset within the aperture's plane where the base's
+/// normal tilts out of it by at most 30° (cos 0.866), along the normal
+/// where it tilts by 60° (cos 0.5) or more, blended between — unless the
+/// plane contains the coiling axis, where it is offset in the plane
+/// everywhere, reaching no farther than twice the wall
+/// ([`Walls::inner_offset_in`]).
+const IN_PLANE_OFFSET_COS: f64 = 0.866;
+const NORMAL_OFFSET_COS: f64 = 0.5;
+/// Sections at this many θ decide whether the planes contain the axis.
+const MERIDIAN_SAMPLES: usize = 5;
+/// How far off the axis (relative to the loop's distance from it) a
+/// plane may pass and still contain it, and how far its normal may tilt
+/// out of the horizontal: rounding, not geometry.
+const MERIDIAN_REL: f64 = 1e-9;
 
 /// Samples of a loop for its (length-weighted) centroid.
 const CENTROID_SAMPLES: usize = 1024;
@@ -26,6 +36,9 @@ pub struct Walls<'a> {
     /// Offset the inner wall within each aperture plane where the normal
     /// allows ([`Walls::inner_offset_in`]) rather than along the normal.
     pub in_plane: bool,
+    /// The aperture planes contain the coiling axis: in the plane
+    /// everywhere, with no blend back to the normal.
+    pub meridian: bool,
 }
 
 impl std::fmt::Debug for Walls<'_> {
@@ -71,18 +84,22 @@ impl<'a> Walls<'a> {
     /// wall thickness. Otherwise as a section of the aperture's plane (unit
     /// normal `plane_normal`) sees it: along the in-plane part of the
     /// base's normal, as far as puts it the wall thickness from the base's
-    /// tangent plane (at most twice the wall, where the normal tilts far
-    /// out of the plane). Offsetting along the 3-D normal steps out of the
+    /// tangent plane. Offsetting along the 3-D normal steps out of the
     /// plane wherever the normal tilts along growth, and near the coiling
     /// axis the inner wall of one row then reaches past the next rows' and
     /// folds through itself (measured: 4.4% of turritella's cavity, the
-    /// chord corners of nautilus and argonauta). A first version blended
-    /// back to the 3-D normal where it tilted 30°–60° out of the plane; the
-    /// normal tilts that far exactly near the axis, and there the blended
-    /// inner wall left its plane by up to 0.5 rad of θ and crossed the
-    /// inner chord (achatina, oxystele, tonna, lyria: every piece with a
-    /// cavity crossed itself). In the plane, each section's inner loop
-    /// stays in its own plane, as the chord's offset always did.
+    /// chord corners of nautilus and argonauta).
+    ///
+    /// Where the normal tilts far out of the plane, two cases. A plane
+    /// through the coiling axis (`meridian`: sections at different θ meet
+    /// only on the axis) is kept wholly, reaching at most twice the wall:
+    /// the normal tilts that far exactly near the axis, and a first version
+    /// that blended back to the 3-D normal there left the plane by up to
+    /// 0.5 rad of θ and crossed the inner chord (achatina, oxystele, tonna,
+    /// lyria: every piece with a cavity crossed itself). A tilted plane
+    /// (natalina, conch, boat-ear-moon) blends to the normal where it tilts
+    /// 30°–60° out: kept in such a plane, the wall lost its nesting and
+    /// natalina's volume came out 30% off its integral.
     pub fn inner_offset_in(&self, s: f64, theta: f64, plane_normal: DVec3) -> (DVec3, DVec3) {
         let e = self.base.eval(s, theta);
         let n = self.sigma * e.normal();
@@ -90,8 +107,18 @@ impl<'a> Walls<'a> {
         if !self.in_plane || d == DVec3::ZERO {
             return (e.p - self.thickness_mm * n, -n);
         }
-        let reach = self.thickness_mm / d.dot(n).max(LEAST_IN_PLANE_COS);
-        (e.p - reach * d, -n)
+        let cos = d.dot(n);
+        let v = if self.meridian {
+            d
+        } else {
+            let w = ((cos - NORMAL_OFFSET_COS) / (IN_PLANE_OFFSET_COS - NORMAL_OFFSET_COS))
+                .clamp(0.0, 1.0);
+            let w = w * w * (3.0 - 2.0 * w);
+            (w * d + (1.0 - w) * n).normalize_or_zero()
+        };
+        // v·n ≥ NORMAL_OFFSET_COS wherever v is not n itself.
+        let reach = self.thickness_mm / v.dot(n).max(NORMAL_OFFSET_COS);
+        (e.p - reach * v, -n)
     }
 
     /// The outer chord's point at λ (open apertures): from the aperture's
@@ -329,6 +356,23 @@ impl<'a> Section<'a> {
 
 /// Newell's normal of the base loop at θ (arc samples, closed by the
 /// chord or the wrap).
+/// Whether the base's sections lie in planes through the coiling axis (the
+/// model's z-axis): each plane's normal horizontal and the plane through
+/// the axis, at a few θ.
+pub(super) fn sections_contain_axis(base: &dyn Surface, theta_range: (f64, f64)) -> bool {
+    let (s0, s1) = base.s_range();
+    (0..MERIDIAN_SAMPLES).all(|k| {
+        let theta = theta_range.0
+            + (theta_range.1 - theta_range.0) * k as f64 / (MERIDIAN_SAMPLES - 1) as f64;
+        let n = loop_plane_normal(base, theta);
+        let p = base.point(0.5 * (s0 + s1), theta);
+        let reach = p.truncate().length();
+        n != DVec3::ZERO
+            && n.z.abs() <= MERIDIAN_REL
+            && (n.x * p.x + n.y * p.y).abs() <= MERIDIAN_REL * reach
+    })
+}
+
 pub(super) fn loop_plane_normal(base: &dyn Surface, theta: f64) -> DVec3 {
     let (s0, s1) = base.s_range();
     let closed = base.s_closed();
