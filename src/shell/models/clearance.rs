@@ -119,15 +119,7 @@ pub fn hold_off_axis(
             Some(note),
         );
     }
-    let held = AxisClearance {
-        curve,
-        offset,
-        cos_omega,
-        side: reach.side,
-        clear: reach.clear,
-        blend: reach.clear,
-        reach: reach.least,
-    };
+    let held = AxisClearance::held(curve, offset, cos_omega, &reach);
     let note = held.note();
     (Box::new(held), Some(note))
 }
@@ -234,10 +226,15 @@ impl<C: GeneratingCurve> AxisClearance<C> {
     /// [`HOLD_WITHIN_OF_HEIGHT`] of its height of the axis, or crosses it;
     /// otherwise gives it back untouched.
     pub fn around(curve: C, offset: f64, cos_omega: f64, cos_mu: f64) -> Result<Self, C> {
-        let Some(reach) = Reach::of(&curve, offset, cos_omega, cos_mu) else {
-            return Err(curve);
-        };
-        Ok(AxisClearance {
+        match Reach::of(&curve, offset, cos_omega, cos_mu) {
+            Some(reach) => Ok(AxisClearance::held(curve, offset, cos_omega, &reach)),
+            None => Err(curve),
+        }
+    }
+
+    /// Held by the soft maximum at `reach`'s clearance (blend as wide).
+    fn held(curve: C, offset: f64, cos_omega: f64, reach: &Reach) -> Self {
+        AxisClearance {
             curve,
             offset,
             cos_omega,
@@ -245,7 +242,7 @@ impl<C: GeneratingCurve> AxisClearance<C> {
             clear: reach.clear,
             blend: reach.clear,
             reach: reach.least,
-        })
+        }
     }
 }
 
