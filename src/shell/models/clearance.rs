@@ -224,7 +224,9 @@ fn soft_max(x: f64) -> (f64, f64, f64) {
 impl<C: GeneratingCurve> AxisClearance<C> {
     /// Wraps `curve` by the soft maximum alone if it comes within
     /// [`HOLD_WITHIN_OF_HEIGHT`] of its height of the axis, or crosses it;
-    /// otherwise gives it back untouched.
+    /// otherwise gives it back untouched (the tests' way in: the shell's
+    /// model goes through [`hold_off_axis`], which trims where it can).
+    #[cfg(test)]
     pub fn around(curve: C, offset: f64, cos_omega: f64, cos_mu: f64) -> Result<Self, C> {
         match Reach::of(&curve, offset, cos_omega, cos_mu) {
             Some(reach) => Ok(AxisClearance::held(curve, offset, cos_omega, &reach)),
