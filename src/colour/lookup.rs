@@ -29,6 +29,7 @@ pub fn pattern_coords(pattern: &SurfacePattern, p: VertexParam) -> (f64, f64) {
         | Sheet::ApexCap
         | Sheet::InnerCap
         | Sheet::LipCap
+        | Sheet::LipRidge
         | Sheet::Cut
         | Sheet::Derived => p.s,
     };

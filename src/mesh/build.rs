@@ -249,7 +249,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         None => centre(t1, false, Sheet::LipCap),
     };
 
-    let assembly = Assembly {
+    let mut assembly = Assembly {
         m: m as u32,
         nt: nt as u32,
         apex_point,
@@ -258,7 +258,30 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         inner_collapse: &inner_collapse,
         apex_centre,
         end_centre,
+        lip_ridge: None,
     };
+    // The lip's band folds along a ridge so no edge of it is acute (`lip`).
+    if let Some(ridge) = assembly.lip_ridge_points(&vertices.positions) {
+        assembly.lip_ridge = Some(vertices.len() as u32);
+        let (s0, s1) = body.outer().s_range();
+        for (j, p) in ridge.into_iter().enumerate() {
+            let outer = vertices.params[nt * m + j];
+            // A chord column's λ, as the s it stands for (s-end at λ = 0).
+            let s = match outer.sheet {
+                Sheet::OuterChord => s1 + outer.s * (s0 - s1),
+                _ => outer.s,
+            };
+            vertices.push(&RowVertex {
+                p,
+                n: DVec3::ZERO,
+                param: VertexParam {
+                    sheet: Sheet::LipRidge,
+                    s,
+                    theta: t1,
+                },
+            });
+        }
+    }
     let Channels {
         positions,
         mut normals,
@@ -270,6 +293,9 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         mesh.flip();
     }
     cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
+    if let Some(r) = assembly.lip_ridge {
+        ridge_normals(&mesh, &mut normals, r..r + m as u32);
+    }
     mesh.attributes.normals = Some(normals);
     mesh.attributes.params = Some(params);
     // A shell of more than a whorl may reach into itself: where it does,
@@ -568,6 +594,21 @@ fn cap_normals(mesh: &Mesh, normals: &mut [DVec3], centres: &[Option<u32>]) {
     }
     for (k, n) in acc.into_iter().enumerate() {
         normals[centres[k] as usize] = n.normalize_or_zero();
+    }
+}
+
+/// The lip's ridge vertices (indices `ridge`) get the area-weighted normal
+/// of their triangles.
+fn ridge_normals(mesh: &Mesh, normals: &mut [DVec3], ridge: std::ops::Range<u32>) {
+    let mut acc = vec![DVec3::ZERO; ridge.len()];
+    for &[a, b, c] in &mesh.triangles {
+        let [pa, pb, pc] = [a, b, c].map(|k| mesh.positions[k as usize]);
+        for v in [a, b, c].into_iter().filter(|v| ridge.contains(v)) {
+            acc[(v - ridge.start) as usize] += (pb - pa).cross(pc - pa);
+        }
+    }
+    for (k, n) in acc.into_iter().enumerate() {
+        normals[ridge.start as usize + k] = n.normalize_or_zero();
     }
 }
 

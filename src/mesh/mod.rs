@@ -7,6 +7,7 @@ mod columella;
 pub mod fuse;
 pub mod intersect;
 pub mod io;
+mod lip;
 mod pieces;
 mod strips;
 pub mod tessellate;
@@ -48,6 +49,9 @@ pub enum Sheet {
     InnerCap,
     /// The centre of the cap closing the lip of a shell with no cavity.
     LipCap,
+    /// The ridge of the lip's band (a shell with a cavity): (s or λ of its
+    /// column, θ of the lip).
+    LipRidge,
     /// The centre of a cap across a section where the shell was cut into
     /// pieces for fusion (the union removes these caps).
     Cut,

@@ -2,6 +2,7 @@
 //! between rows, and how a run of rows is closed at its ends (apex cap,
 //! lip, or — for a piece cut out for fusion — a cap across the section).
 
+use super::lip;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -23,6 +24,9 @@ pub(crate) struct Assembly<'a> {
     pub apex_centre: Option<u32>,
     /// The centre of the inner cap (with a cavity) or of the lip's cap.
     pub end_centre: u32,
+    /// The first of the lip's ridge vertices (one per column), when the
+    /// lip is a band folded along a ridge (see `lip`).
+    pub lip_ridge: Option<u32>,
 }
 
 /// Rows `first..=last` of the solid, and the centre vertices of the caps
@@ -68,6 +72,40 @@ impl Assembly<'_> {
             loops.push(inner);
         }
         loops
+    }
+
+    /// The ridge of the lip's band, one point per column (see `lip`), from
+    /// the last two rows of both walls; `None` without a cavity at the lip
+    /// or without an inner row before it.
+    pub fn lip_ridge_points(&self, positions: &[DVec3]) -> Option<Vec<DVec3>> {
+        let last = self.nt;
+        if last == 0 || !self.has_inner(last - 1) {
+            return None;
+        }
+        let p = |k: u32| positions[k as usize];
+        let m = self.m;
+        let points = (0..m)
+            .map(|j| {
+                let prev = j + m - 1;
+                let rim_outer = p(self.outer(last, j + 1)) - p(self.outer(last, prev));
+                let rim_inner = p(self.inner(last, j + 1)) - p(self.inner(last, prev));
+                // A column folded onto a corner has no rim of its own inside.
+                let rim = if rim_inner.length_squared() > 0.0 {
+                    rim_outer.normalize_or_zero() + rim_inner.normalize_or_zero()
+                } else {
+                    rim_outer
+                };
+                let (o, i) = (p(self.outer(last, j)), p(self.inner(last, j)));
+                lip::ridge_point(
+                    o,
+                    p(self.outer(last - 1, j)) - o,
+                    i,
+                    p(self.inner(last - 1, j)) - i,
+                    rim,
+                )
+            })
+            .collect();
+        Some(points)
     }
 
     /// The whole solid's triangles.
@@ -160,7 +198,18 @@ impl Assembly<'_> {
             }
         }
         // The end: the lip (or its cap), or the cut's section facing on.
-        if self.has_inner(last) {
+        let ridge = self.lip_ridge.filter(|_| last == self.nt);
+        if let Some(r) = ridge {
+            for j in 0..m {
+                let (o0, o1) = (self.outer(last, j), self.outer(last, j + 1));
+                let (n0, n1) = (self.inner(last, j), self.inner(last, j + 1));
+                let (r0, r1) = (r + j, r + (j + 1) % m);
+                push(&mut ends, [o0, o1, r1]);
+                push(&mut ends, [o0, r1, r0]);
+                push(&mut ends, [r0, r1, n1]);
+                push(&mut ends, [r0, n1, n0]);
+            }
+        } else if self.has_inner(last) {
             for j in 0..m {
                 let (o0, o1) = (self.outer(last, j), self.outer(last, j + 1));
                 let (n0, n1) = (self.inner(last, j), self.inner(last, j + 1));
