@@ -19,8 +19,10 @@
 use glam::DVec3;
 
 /// How much further forward than the least right-angle height the ridge
-/// stands (so rounding and the rows' chords keep the edges obtuse).
-const RIDGE_MARGIN: f64 = 1.1;
+/// stands, as a share of the band's half-width (about 6° at the rim): the
+/// wall's triangles next to the rim lean on either column's previous row,
+/// not exactly the direction the ridge was placed from.
+const RIDGE_MARGIN: f64 = 0.1;
 
 /// The ridge point between the outer loop's point `o` and the inner loop's
 /// `i` at the lip. `o_back` and `i_back` point from each along its wall,
@@ -56,7 +58,12 @@ pub(crate) fn ridge_point(o: DVec3, o_back: DVec3, i: DVec3, i_back: DVec3, rim:
         }
         ((mid - x).dot(b) / run).max(0.0)
     };
-    let h = (RIDGE_MARGIN * least(o, bo).max(least(i, bi))).min(half_width);
+    let needed = least(o, bo).max(least(i, bi));
+    let h = if needed > 0.0 {
+        (needed + RIDGE_MARGIN * half_width).min(half_width)
+    } else {
+        0.0
+    };
     mid + h * g
 }
 
@@ -81,17 +88,16 @@ mod tests {
         let back = DVec3::new(-1.0, 0.0, 0.0);
         let rim = DVec3::Z;
         let r = ridge_point(o, back, i, back, rim);
-        (
-            angle(o, o + back, r),
-            angle(i, i + back, r),
-            angle(r, o, i),
-        )
+        (angle(o, o + back, r), angle(i, i + back, r), angle(r, o, i))
     }
 
     #[test]
     fn a_square_end_stays_flat() {
         let (ao, ai, ar) = tilted_wall(0.0);
-        assert!((ao - 90.0).abs() < 1e-9 && (ai - 90.0).abs() < 1e-9, "{ao} {ai}");
+        assert!(
+            (ao - 90.0).abs() < 1e-9 && (ai - 90.0).abs() < 1e-9,
+            "{ao} {ai}"
+        );
         assert!((ar - 180.0).abs() < 1e-9, "{ar}");
     }
 

@@ -3,6 +3,7 @@
 mod body;
 mod cli;
 mod derivatives;
+mod lip;
 mod models;
 /// The fixed proptest seed (see the file).
 #[path = "../../src/proptest_seed.rs"]

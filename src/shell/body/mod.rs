@@ -25,12 +25,15 @@
 //!   meets the chord's offset ([`Section::inner_arc`]);
 //! - **inner chord**: the base chord offset by t in the aperture's plane,
 //!   held between the two trim points ([`Section::inner_chord`]);
-//! - **apex cap**: the fan from the outer loop at θ0 to its centroid (a
-//!   single point when the apex has zero radius); **inner cap**: the fan
-//!   from the inner loop at θ_c to its centroid;
-//! - **lip**: the ruled band joining the outer loop at θ1 to the inner
-//!   loop at θ1, point by point at equal parameters (a trimmed point joins
-//!   its corner).
+//! - **apex cap**: a low cone from the outer loop at θ0 to a point off its
+//!   centroid ([`ShellBody::cap_centre`]; none when the apex has zero
+//!   radius); **inner cap**: the fan from the inner loop at θ_c to its
+//!   centroid;
+//! - **lip**: the band joining the outer loop at θ1 to the inner loop at
+//!   θ1, point by point at equal parameters (a trimmed point joins its
+//!   corner), folded along a ridge in front of the walls' middle so that
+//!   neither wall meets it at an acute edge (the mesh places the ridge from
+//!   its last two rows: `mesh::lip`).
 //!
 //! Points of the body are in model millimetres; add [`ShellBody::placement`]
 //! for the printed position (lowest point on z = 0, centred in x and y).
@@ -93,9 +96,6 @@ pub struct ShellBody {
     apex_point: bool,
     placement: DVec3,
     overlap: WhorlOverlap,
-    /// The spire was cut (`wall.apex_min_width_mm`): the apex cap is a low
-    /// cone rather than flat.
-    apex_cut: bool,
     /// Every section lies in a plane through the coiling axis (Cortie with
     /// μ = Ω = 0): the inner wall may be offset wholly in that plane.
     meridian: bool,
@@ -141,7 +141,6 @@ impl ShellBody {
             ),
         };
         let mut body = ShellBody::new(outer, base, spec.wall.thickness_mm, spec.wall.inner_turns)?;
-        body.apex_cut = apex.is_some();
         body.notes = surfaces.notes;
         Ok(body)
     }
@@ -192,7 +191,6 @@ impl ShellBody {
             apex_point: false,
             placement: DVec3::ZERO,
             overlap: WhorlOverlap::default(),
-            apex_cut: false,
             meridian: false,
             notes: Vec::new(),
         };
@@ -306,15 +304,17 @@ impl ShellBody {
     /// The centre of the cap at θ: the length-weighted centroid of the
     /// outer loop (`inner` false) or of the inner loop.
     ///
-    /// Where the spire was cut, the apex cap's centre stands off the cut
-    /// towards the apex by [`APEX_CONE_HEIGHT`] × the loop's width: a flat
-    /// cap on a coiled tube meets the wall at an acute edge on the inside
-    /// of the coil, a sliver a printer cannot build (and the check measures
-    /// as a thin wall); the low cone makes every edge of the cut obtuse.
+    /// The apex cap's centre (where the spire was cut, or where the model's
+    /// first loop is not a point) stands off the cap towards the apex by
+    /// [`APEX_CONE_HEIGHT`] × the loop's width: a flat cap on a coiled
+    /// tube meets the wall at an acute edge on the inside of the coil, a
+    /// sliver a printer cannot build (and the check measures as a thin
+    /// wall: turritella's uncut apex, 0.14 mm² at 0.01 mm); the low cone
+    /// makes every edge of the cap obtuse.
     pub fn cap_centre(&self, theta: f64, inner: bool) -> DVec3 {
         let centre = self.walls().cap_centre(theta, inner);
         let t0 = self.theta_range.0;
-        if !self.apex_cut || inner || theta != t0 {
+        if inner || theta != t0 {
             return centre;
         }
         let step = 1e-3 * (self.theta_range.1 - t0);

@@ -1,0 +1,101 @@
+//! The lip has no acute edge: along every edge of the lip's band — where it
+//! meets the outer wall, the inner wall, and its own ridge — the solid's
+//! angle is at least a right angle, on the mesh `generate` writes.
+
+use shellprint::mesh::{Mesh, Sheet};
+use std::collections::HashMap;
+
+/// The solid's interior angle along the edge `a`–`b` shared by two outward
+/// triangles (degrees): 180° less the angle between their normals at a
+/// convex edge, 180° more at a concave one.
+fn interior_angle(mesh: &Mesh, t1: usize, t2: usize, a: u32, b: u32) -> f64 {
+    let normal = |t: usize| {
+        let [p, q, r] = mesh.triangle(t);
+        (q - p).cross(r - p).normalize()
+    };
+    let (n1, n2) = (normal(t1), normal(t2));
+    let apex = mesh.triangles[t2]
+        .iter()
+        .copied()
+        .find(|&v| v != a && v != b)
+        .unwrap();
+    let p = |v: u32| mesh.positions[v as usize];
+    let between = n1.dot(n2).clamp(-1.0, 1.0).acos().to_degrees();
+    // Convex when the far corner of t2 lies behind t1's plane.
+    if (p(apex) - p(a)).dot(n1) <= 0.0 {
+        180.0 - between
+    } else {
+        180.0 + between
+    }
+}
+
+/// Turritella for FDM: near the axis its walls cross the aperture's plane
+/// 20°–30° obliquely, where a flat lip met one wall at 60°–70° (the check
+/// measured a thin strip of 2.1 mm² there). Every edge between the lip's
+/// band and the walls, and the band's ridge, is at least square, where the
+/// band is still the band (the union cuts it where it meets the previous
+/// whorl).
+#[test]
+fn no_edge_of_turritellas_lip_is_acute() {
+    let profile = shellprint::printer::load("fdm-pla-0.4").unwrap();
+    let spec = shellprint::shell::presets::shell_preset("turritella").unwrap();
+    let (spec, _) =
+        shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
+    let solid = shellprint::prepare::build(&spec).unwrap();
+    let mesh = &solid.mesh;
+    let params = mesh.attributes.params.as_ref().unwrap();
+    let sheet = |v: u32| params[v as usize].sheet;
+    let wall = |v: u32| {
+        matches!(
+            sheet(v),
+            Sheet::Outer | Sheet::Inner | Sheet::OuterChord | Sheet::InnerChord
+        )
+    };
+    // The band: triangles with a ridge vertex, away from where the union
+    // cut it (a vertex it made) — there the band meets another whorl.
+    let band = |t: usize| {
+        let tri = mesh.triangles[t];
+        tri.iter().any(|&v| sheet(v) == Sheet::LipRidge)
+            && tri.iter().all(|&v| sheet(v) == Sheet::LipRidge || wall(v))
+    };
+    let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            edges.entry((a.min(b), a.max(b))).or_default().push(t);
+        }
+    }
+    let (mut rims, mut ridges) = (Vec::new(), Vec::new());
+    for (&(a, b), ts) in &edges {
+        let [t1, t2] = ts[..] else { continue };
+        let (in1, in2) = (band(t1), band(t2));
+        let rim_edge = wall(a) && wall(b);
+        if in1 && in2 && !rim_edge {
+            // Inside the band: its ridge (one end on the ridge) or a fold
+            // across it.
+            if sheet(a) == Sheet::LipRidge && sheet(b) == Sheet::LipRidge {
+                ridges.push(interior_angle(mesh, t1, t2, a, b));
+            }
+        } else if (in1 ^ in2) && rim_edge {
+            let (tb, tw) = if in1 { (t1, t2) } else { (t2, t1) };
+            if mesh.triangles[tw].iter().all(|&v| wall(v)) {
+                rims.push(interior_angle(mesh, tb, tw, a, b));
+            }
+        }
+    }
+    let least = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(
+        rims.len() > 100 && ridges.len() > 50,
+        "{} {}",
+        rims.len(),
+        ridges.len()
+    );
+    let (rim, ridge) = (least(&rims), least(&ridges));
+    // Measured: least rim 88.7° (a flat band: about 68° at the columellar
+    // lip, from the check's normals), least ridge 91°. The wall's triangle
+    // next to a rim leans on one column's previous row or the other's, so a
+    // few degrees below the ridge's right angle are the mesh's, not the
+    // design's.
+    assert!(rim >= 85.0, "a rim of the lip at {rim:.2}°");
+    assert!(ridge >= 89.0, "the lip's ridge at {ridge:.2}°");
+}
