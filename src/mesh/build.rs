@@ -261,7 +261,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         lip_ridge: None,
     };
     // The lip's band folds along a ridge so no edge of it is acute (`lip`).
-    if let Some(ridge) = assembly.lip_ridge_points(&vertices.positions) {
+    if let Some(ridge) = assembly.lip_ridge_points(&vertices.positions, body.thickness_mm()) {
         assembly.lip_ridge = Some(vertices.len() as u32);
         let (s0, s1) = body.outer().s_range();
         for (j, p) in ridge.into_iter().enumerate() {
@@ -597,8 +597,8 @@ fn cap_normals(mesh: &Mesh, normals: &mut [DVec3], centres: &[Option<u32>]) {
     }
 }
 
-/// The lip's ridge vertices (indices `ridge`) get the area-weighted normal
-/// of their triangles.
+/// The lip's ridge vertices (indices `ridge`; those of folded columns are
+/// unused) get the area-weighted normal of their triangles.
 fn ridge_normals(mesh: &Mesh, normals: &mut [DVec3], ridge: std::ops::Range<u32>) {
     let mut acc = vec![DVec3::ZERO; ridge.len()];
     for &[a, b, c] in &mesh.triangles {

@@ -12,9 +12,11 @@
 //! the union keeps the shell's surfaces untouched wherever there was no
 //! void.
 //!
-//! It is built only at heights where the axis itself is enclosed (solid
-//! above and below it on the axis), and only when that is at least half
-//! the shell's height: an open umbilicus (nautilus, argonauta, whose axis
+//! It is built only when the axis itself is enclosed (solid above and
+//! below it on the axis) over at least half the shell's height, and then
+//! at every height where the rays all round meet solid before the cavity
+//! (a ray that reaches the cavity through the aperture fills nothing
+//! there, and that height is left out): an open umbilicus (nautilus, argonauta, whose axis
 //! meets the shell only across the first whorls) is part of the shape and
 //! stays open.
 
@@ -68,12 +70,16 @@ pub(crate) fn cores(mesh: &Mesh, bvh: &Bvh, thickness_mm: f64) -> Columella {
     // A planispiral shell's axis is enclosed only across its first whorls
     // (nautilus, argonauta): rays in its coiling plane would run through
     // the gaps between whorls that open into the umbilicus. The core is for
-    // shells whose axis runs inside them for most of their height.
-    let Some(axis) =
-        axis_span(mesh, bvh, lo, thickness_mm).filter(|(a, b)| b - a >= MIN_AXIS_SHARE * (hi - lo))
-    else {
+    // shells whose axis runs inside them for most of their height. Once
+    // built, it reaches every height where the rays all round meet solid
+    // (beyond the enclosed axis too: the open pit about the axis of a cut
+    // spire, oliva's last millimetre of spire, where channels between the
+    // first whorls had roofs 0.4–0.8 mm thick).
+    let enclosed = axis_span(mesh, bvh, lo, thickness_mm)
+        .is_some_and(|(a, b)| b - a >= MIN_AXIS_SHARE * (hi - lo));
+    if !enclosed {
         return Columella::Umbilicus;
-    };
+    }
     let levels =
         (((hi - lo) / thickness_mm * LEVELS_PER_WALL).ceil() as usize).clamp(4, MAX_LEVELS);
     let dz = (hi - lo) / levels as f64;
@@ -88,9 +94,6 @@ pub(crate) fn cores(mesh: &Mesh, bvh: &Bvh, thickness_mm: f64) -> Columella {
         .into_par_iter()
         .map(|i| {
             let z = z_of(i);
-            if !(axis.0 < z && z < axis.1) {
-                return None;
-            }
             (0..RAYS_AROUND)
                 .map(|j| {
                     let phi = TAU * j as f64 / RAYS_AROUND as f64;
@@ -216,6 +219,12 @@ fn fill_reach(
         let before = w;
         w -= sign;
         if before <= 0 && w > 0 {
+            // Into the solid from the cavity: the ray came through the
+            // aperture (or started in the cavity); what lies beyond is the
+            // far side of the body whorl, not the columella.
+            if cavity(tri) {
+                break;
+            }
             solid_from = Some(t);
         } else if before > 0 && w <= 0 {
             let a = solid_from.take().unwrap_or(0.0);

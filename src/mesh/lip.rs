@@ -23,6 +23,10 @@ use glam::DVec3;
 /// wall's triangles next to the rim lean on either column's previous row,
 /// not exactly the direction the ridge was placed from.
 const RIDGE_MARGIN: f64 = 0.1;
+/// Bands up to this many walls wide get the whole ridge; from there it
+/// fades to none at [`FLAT_WIDTH_WALLS`].
+const FULL_WIDTH_WALLS: f64 = 1.5;
+const FLAT_WIDTH_WALLS: f64 = 3.0;
 
 /// The ridge point between the outer loop's point `o` and the inner loop's
 /// `i` at the lip. `o_back` and `i_back` point from each along its wall,
@@ -31,10 +35,32 @@ const RIDGE_MARGIN: f64 = 0.1;
 /// walls, as far as makes the angle at both rims at least a right angle,
 /// capped at half the band's width. Where the band has no width, or the
 /// walls give no direction, the middle is the ridge (a flat band).
-pub(crate) fn ridge_point(o: DVec3, o_back: DVec3, i: DVec3, i_back: DVec3, rim: DVec3) -> DVec3 {
+///
+/// Only a band about as wide as the wall (`wall_mm`) is a wall's end: where
+/// the inner loop folds onto a corner, the band from the outer loop to that
+/// corner is a face of solid section several walls wide, and a ridge across
+/// it would stand far out. The ridge fades to the flat band between 1.5 and
+/// 3 walls' width.
+pub(crate) fn ridge_point(
+    o: DVec3,
+    o_back: DVec3,
+    i: DVec3,
+    i_back: DVec3,
+    rim: DVec3,
+    wall_mm: f64,
+) -> DVec3 {
     let mid = 0.5 * (o + i);
     let across = i - o;
     let half_width = 0.5 * across.length();
+    let fade = {
+        let x = ((across.length() / wall_mm - FULL_WIDTH_WALLS)
+            / (FLAT_WIDTH_WALLS - FULL_WIDTH_WALLS))
+            .clamp(0.0, 1.0);
+        1.0 - x * x * (3.0 - 2.0 * x)
+    };
+    if fade <= 0.0 {
+        return mid;
+    }
     let Some(e) = across.try_normalize() else {
         return mid;
     };
@@ -44,9 +70,12 @@ pub(crate) fn ridge_point(o: DVec3, o_back: DVec3, i: DVec3, i_back: DVec3, rim:
     let (bo, bi) = (back(o_back), back(i_back));
     // Ahead of both walls, square to the band.
     let ahead = -(bo + bi);
-    let Some(g) = (ahead - ahead.dot(e) * e).try_normalize() else {
+    let square = ahead - ahead.dot(e) * e;
+    // Walls running along the band give no direction ahead of both.
+    if square.length() < 0.5 * ahead.length() {
         return mid;
-    };
+    }
+    let g = square.normalize();
     // The rim at `x` with its wall going back along `b` is at least a right
     // angle when (ridge − x)·b ≤ 0: with ridge = mid + h·g, h ≥ (mid − x)·b /
     // (−g·b).
@@ -58,13 +87,12 @@ pub(crate) fn ridge_point(o: DVec3, o_back: DVec3, i: DVec3, i_back: DVec3, rim:
         }
         ((mid - x).dot(b) / run).max(0.0)
     };
+    // Continuous in the columns' geometry (a step between neighbours would
+    // fold the band where many columns share one corner of the inner loop):
+    // every ridge stands at least the margin forward.
     let needed = least(o, bo).max(least(i, bi));
-    let h = if needed > 0.0 {
-        (needed + RIDGE_MARGIN * half_width).min(half_width)
-    } else {
-        0.0
-    };
-    mid + h * g
+    let h = (needed + RIDGE_MARGIN * half_width).min(half_width);
+    mid + fade * h * g
 }
 
 #[cfg(test)]
@@ -87,18 +115,19 @@ mod tests {
         let i = DVec3::new(t * tilt_deg.to_radians().tan(), t, 0.0);
         let back = DVec3::new(-1.0, 0.0, 0.0);
         let rim = DVec3::Z;
-        let r = ridge_point(o, back, i, back, rim);
+        let r = ridge_point(o, back, i, back, rim, t);
         (angle(o, o + back, r), angle(i, i + back, r), angle(r, o, i))
     }
 
+    /// Square to its walls, the band rises only by the margin: both rims
+    /// a little over a right angle, the ridge nearly flat.
     #[test]
-    fn a_square_end_stays_flat() {
+    fn a_square_end_rises_by_the_margin() {
         let (ao, ai, ar) = tilted_wall(0.0);
-        assert!(
-            (ao - 90.0).abs() < 1e-9 && (ai - 90.0).abs() < 1e-9,
-            "{ao} {ai}"
-        );
-        assert!((ar - 180.0).abs() < 1e-9, "{ar}");
+        let rise = RIDGE_MARGIN.atan().to_degrees();
+        assert!((ao - 90.0 - rise).abs() < 1e-9, "{ao}");
+        assert!((ai - 90.0 - rise).abs() < 1e-9, "{ai}");
+        assert!((ar - 180.0 + 2.0 * rise).abs() < 1e-9, "{ar}");
     }
 
     /// Tilted 25° (the flat end's inner rim would be 65°): every edge is a
@@ -115,12 +144,25 @@ mod tests {
         }
     }
 
-    /// Beyond 45° the ridge stops at a right angle and the rim keeps what
-    /// is left of its edge, but more than flat.
+    /// A band three walls wide (the inner loop folded onto a corner) stays
+    /// flat: its ridge is the middle.
     #[test]
-    fn a_steep_tilt_stops_at_a_right_ridge() {
+    fn a_wide_band_stays_flat() {
+        let o = DVec3::ZERO;
+        let i = DVec3::new(0.5, 6.0, 0.0);
+        let back = DVec3::new(-1.0, 0.0, 0.0);
+        let r = ridge_point(o, back, i, back, DVec3::Z, 2.0);
+        assert!(r.distance(0.5 * (o + i)) < 1e-12, "{r}");
+    }
+
+    /// Beyond about 48° the band is more than 1.5 walls wide and the ridge
+    /// is lowered (at 60°, two walls wide, to about three quarters): the
+    /// acute rim keeps part of its edge, but less than flat, and the ridge
+    /// stays obtuse.
+    #[test]
+    fn a_steep_tilt_keeps_an_obtuse_ridge() {
         let (ao, ai, ar) = tilted_wall(60.0);
-        assert!((ar - 90.0).abs() < 1e-6, "{ar}");
-        assert!(ao.min(ai) > 30.0 && ao.min(ai) < 90.0, "{ao} {ai}");
+        assert!(ar > 90.0 && ar < 180.0, "{ar}");
+        assert!(ao.min(ai) > 30.0 + 10.0 && ao.min(ai) < 90.0, "{ao} {ai}");
     }
 }

@@ -75,9 +75,10 @@ impl Assembly<'_> {
     }
 
     /// The ridge of the lip's band, one point per column (see `lip`), from
-    /// the last two rows of both walls; `None` without a cavity at the lip
+    /// the last two rows of both walls (`wall_mm` the wall's thickness);
+    /// `None` without a cavity at the lip
     /// or without an inner row before it.
-    pub fn lip_ridge_points(&self, positions: &[DVec3]) -> Option<Vec<DVec3>> {
+    pub fn lip_ridge_points(&self, positions: &[DVec3], wall_mm: f64) -> Option<Vec<DVec3>> {
         let last = self.nt;
         if last == 0 || !self.has_inner(last - 1) {
             return None;
@@ -96,16 +97,41 @@ impl Assembly<'_> {
                     rim_outer
                 };
                 let (o, i) = (p(self.outer(last, j)), p(self.inner(last, j)));
+                if self.folded_at_lip(j) {
+                    return i;
+                }
                 lip::ridge_point(
                     o,
                     p(self.outer(last - 1, j)) - o,
                     i,
                     p(self.inner(last - 1, j)) - i,
                     rim,
+                    wall_mm,
                 )
             })
             .collect();
         Some(points)
+    }
+
+    /// Column `j` of the lip's inner loop is folded onto a corner (shared
+    /// with a neighbour). Such columns keep their flat fan to that corner:
+    /// their ridge is the corner vertex itself, so the fan's triangles still
+    /// all meet in it (a fan from a corner round an outer loop that is not
+    /// star-shaped from it overlaps itself, coplanar, where split).
+    fn folded_at_lip(&self, j: u32) -> bool {
+        let (last, m) = (self.nt, self.m);
+        let corner = self.inner(last, j);
+        corner == self.inner(last, j + 1) || corner == self.inner(last, j + m - 1)
+    }
+
+    /// The lip's ridge vertex of column `j` (`base` the first ridge vertex).
+    fn ridge(&self, base: u32, j: u32) -> u32 {
+        let j = j % self.m;
+        if self.folded_at_lip(j) {
+            self.inner(self.nt, j)
+        } else {
+            base + j
+        }
     }
 
     /// The whole solid's triangles.
@@ -203,7 +229,7 @@ impl Assembly<'_> {
             for j in 0..m {
                 let (o0, o1) = (self.outer(last, j), self.outer(last, j + 1));
                 let (n0, n1) = (self.inner(last, j), self.inner(last, j + 1));
-                let (r0, r1) = (r + j, r + (j + 1) % m);
+                let (r0, r1) = (self.ridge(r, j), self.ridge(r, j + 1));
                 push(&mut ends, [o0, o1, r1]);
                 push(&mut ends, [o0, r1, r0]);
                 push(&mut ends, [r0, r1, n1]);

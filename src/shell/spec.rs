@@ -9,6 +9,7 @@ use crate::shell::models::cortie::{Cortie, CortieAngles};
 use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed};
 use crate::shell::models::nodules::{Nodules, TorusRidges};
 use crate::shell::models::raup::Raup;
+use crate::shell::models::suture::{MeridianFrame, bury_suture_end};
 use crate::shell::models::torus::ModifiedTorus;
 use crate::shell::relief::combine::{Sum, ThetaFade};
 use crate::shell::relief::fold::{FoldLimit, FoldSamples};
@@ -367,7 +368,7 @@ impl ShellSpec {
     /// The analytic surfaces, scaled so the longest side of the outer wall
     /// is `size_mm`.
     pub fn surfaces(&self) -> Result<ShellSurfaces> {
-        let (model, held_note) = self.model_surface()?;
+        let (model, model_notes) = self.model_surface()?;
         let model: Arc<dyn Surface> = Arc::from(model);
         let outward = outward_sign(model.as_ref());
         // The model's points and normals once: each round of the fixed point
@@ -414,7 +415,7 @@ impl ShellSpec {
             inner: model,
             factor: scale,
         });
-        let mut notes: Vec<String> = held_note.into_iter().collect();
+        let mut notes: Vec<String> = model_notes;
         let relief = match &self.relief {
             None => None,
             Some(r) => {
@@ -578,11 +579,15 @@ impl ShellSpec {
     }
 
     /// The model surface without relief, in model units, and what building
-    /// it changed (a curve held off the axis).
-    fn model_surface(&self) -> Result<(Box<dyn Surface>, Option<String>)> {
+    /// it changed (a curve carried into the previous whorl, held off the
+    /// axis).
+    fn model_surface(&self) -> Result<(Box<dyn Surface>, Vec<String>)> {
         let hand = self.handedness.sign();
         let custom = self.aperture.as_ref().map(|a| a.curve()).transpose()?;
-        let mut note = None;
+        // Only Cortie's own ellipse is carried on past its s-range (a
+        // custom spline ends at its last knot).
+        let custom_free = custom.is_none();
+        let mut notes = Vec::new();
         let surface: Box<dyn Surface> = match &self.model {
             ModelSpec::Cortie(c) => {
                 let curve: Box<dyn GeneratingCurve> = match custom {
@@ -606,6 +611,26 @@ impl ShellSpec {
                 // curve crossing it (precious-wentletrap) would have a whole
                 // arc flattened under its ribs: both stay as modelled.
                 let coiled = c.theta_turns[1] - c.theta_turns[0] > 1.0;
+                // A coiled Cortie ellipse in planes through the axis has its
+                // suture end carried into the previous whorl where its chord
+                // corner would stand out of the suture (see `suture`).
+                let meridian = c.mu_deg == 0.0 && c.omega_deg == 0.0;
+                let curve = if coiled && meridian && custom_free && !curve.closed() {
+                    let beta = c.beta_deg.to_radians();
+                    let alpha = c.alpha_deg.to_radians();
+                    let (buried, what) = bury_suture_end(
+                        curve,
+                        MeridianFrame {
+                            u0: c.distance * beta.sin(),
+                            w0: -c.distance * beta.cos(),
+                            previous_scale: (-TAU * alpha.cos() / alpha.sin()).exp(),
+                        },
+                    );
+                    notes.extend(what);
+                    buried
+                } else {
+                    curve
+                };
                 let curve = if coiled && !curve.closed() {
                     let (held, what) = hold_off_axis(
                         curve,
@@ -613,7 +638,7 @@ impl ShellSpec {
                         c.omega_deg.to_radians().cos(),
                         c.mu_deg.to_radians().cos(),
                     );
-                    note = what;
+                    notes.extend(what);
                     held
                 } else {
                     curve
@@ -657,7 +682,7 @@ impl ShellSpec {
                 theta_range: turns(t.theta_turns),
             }),
         };
-        Ok((surface, note))
+        Ok((surface, notes))
     }
 }
 

@@ -234,3 +234,60 @@ fn a_zero_radius_apex_closes_in_a_point_and_others_get_a_cap() {
     let cortie = crate::build(&shell_preset("natalina").unwrap());
     assert!(!cortie.apex_point());
 }
+
+/// Where a preset's aperture had its suture end carried into the previous
+/// whorl (its note says so), that end lies inside the previous whorl's
+/// section — checked on the body's own outer surface, in 3-D: the section
+/// one turn earlier, in the same half-plane through the axis, as a polygon
+/// in (distance from the axis, height) closed by its chord.
+#[test]
+fn a_carried_suture_end_lies_inside_the_previous_whorl() {
+    use shellprint::shell::body::ShellBody;
+    use shellprint::shell::presets::shell_preset_names;
+    let mut carried = 0;
+    for name in shell_preset_names() {
+        let spec = shell_preset(name).unwrap();
+        let body = ShellBody::from_spec(&spec).unwrap();
+        if !body
+            .notes()
+            .iter()
+            .any(|n| n.contains("suture end carried"))
+        {
+            continue;
+        }
+        carried += 1;
+        let outer = body.outer();
+        let (s0, s1) = outer.s_range();
+        let (t0, t1) = outer.theta_range();
+        let plane = |p: DVec3| (p.truncate().length(), p.z);
+        for k in 0..8 {
+            let theta = t1 - 0.999 * TAU * k as f64 / 8.0;
+            if theta - TAU < t0 {
+                continue;
+            }
+            let polygon: Vec<(f64, f64)> = (0..=400)
+                .map(|i| plane(outer.point(s0 + (s1 - s0) * i as f64 / 400.0, theta - TAU)))
+                .collect();
+            // The suture end: the one farther from the axis.
+            let (a, b) = (plane(outer.point(s0, theta)), plane(outer.point(s1, theta)));
+            let end = if b.0 >= a.0 { b } else { a };
+            let mut inside = false;
+            for i in 0..polygon.len() {
+                let (p, q) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+                if (p.1 > end.1) != (q.1 > end.1)
+                    && end.0 < p.0 + (end.1 - p.1) * (q.0 - p.0) / (q.1 - p.1)
+                {
+                    inside = !inside;
+                }
+            }
+            assert!(
+                inside,
+                "{name}: suture end {end:?} at θ {theta} is outside the previous whorl"
+            );
+        }
+    }
+    assert!(
+        carried >= 4,
+        "only {carried} presets carried their suture end"
+    );
+}

@@ -8,4 +8,5 @@ pub mod cortie;
 pub mod curve;
 pub mod nodules;
 pub mod raup;
+pub mod suture;
 pub mod torus;
