@@ -25,7 +25,10 @@ use std::f64::consts::TAU;
 
 /// How deep inside the previous section the end must lie, as a share of
 /// the aperture's height (the corner clears the union's surface by that).
-pub const BURIED_OF_HEIGHT: f64 = 0.02;
+/// Measured: 2% deep, terebra's union kept 4 crossing triangle pairs
+/// through three cuts (the corner ran close under the previous whorl's
+/// surface); 4% deep it is clean at the first.
+pub const BURIED_OF_HEIGHT: f64 = 0.04;
 /// The longest the curve is carried on, as a share of a full turn of s.
 const MAX_EXTENSION_OF_TURN: f64 = 0.25;
 /// Samples of the previous section's outline, and steps of the extension.
