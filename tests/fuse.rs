@@ -200,9 +200,14 @@ fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters
     let params = solid.mesh.attributes.params.as_ref().unwrap();
     // A vertex of the rows lies on its surface point exactly; one the
     // union made lies on an edge or face of the mesh, so off the surface by
-    // at most about the chord tolerance — if its (s, θ) were not those of
-    // where it lies (between the edge's ends), it would be far off.
-    let tol = 2.0 * solid.chord_tol_mm;
+    // about the chord tolerance, and its interpolated (s, θ) off the
+    // surface point nearest it by about as much again (the parameters are
+    // linear across the face, the surface is not) — if its (s, θ) were not
+    // those of where it lies (between the edge's ends), it would be
+    // millimetres off. Measured worst: 0.029 mm at a chord tolerance of
+    // 0.01 mm, inside a face of the suture's groove once the aperture's
+    // suture end was carried into the previous whorl (0.02 before).
+    let tol = 3.0 * solid.chord_tol_mm;
     let (mut made, mut checked, mut worst) = (0, 0, 0.0f64);
     for (p, q) in params.iter().zip(&solid.mesh.positions) {
         let Some(exact) = solid.body.sheet_point(p.sheet, p.s, p.theta) else {
