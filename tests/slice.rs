@@ -156,10 +156,13 @@ impl shellprint::shell::surface::Surface for HalfRing {
 }
 
 /// A hollow half ring meshed coarsely (0.05 mm chords), sliced, its
-/// contours moved onto the exact surface: every layer's area is the closed
-/// form, every point lies on one of the exact surfaces (torus, cavity
-/// torus, the flat ends) within the contour tolerance, while the mesh's
-/// own cut is more than five times further off.
+/// contours moved onto the exact surface: every layer's area on the ring's
+/// side of its end plane (y ≥ 0) is the closed form, every point there
+/// lies on one of the exact surfaces (torus, cavity torus, the end plane,
+/// the cavity's cap) within the contour tolerance, while the mesh's own cut
+/// is more than five times further off. Past the end plane stand the apex
+/// cap's low cone and the lip's folded band, which keep the mesh's points
+/// (`slice::exact`) and are not what this test measures.
 #[test]
 fn contours_of_a_hollow_ring_lie_on_the_exact_surface() {
     use shellprint::mesh::build::mesh_body;
@@ -212,18 +215,30 @@ fn contours_of_a_hollow_ring_lie_on_the_exact_surface() {
             .collect();
         let w = |rad: f64| (rad * rad - h * h).max(0.0).sqrt();
         let exact_area = 2.0 * PI * big_r * w(r) - 2.0 * (PI - theta_c) * big_r * w(r - t);
-        let a = area_mm2(&union_contours(&refined));
+        let ring_side = vec![vec![
+            poly::pt(c.x - 2.0 * big_r, c.y),
+            poly::pt(c.x + 2.0 * big_r, c.y),
+            poly::pt(c.x + 2.0 * big_r, c.y + 2.0 * big_r),
+            poly::pt(c.x - 2.0 * big_r, c.y + 2.0 * big_r),
+        ]];
+        let a = area_mm2(&poly::intersection(&union_contours(&refined), &[ring_side]));
         assert!(
             (a / exact_area - 1.0).abs() < 1e-3,
             "h {h}: area {a} vs {exact_area}"
         );
         for p in refined.iter().flatten() {
             let [x, y] = poly::xy_mm(*p);
+            if y < c.y {
+                continue; // the cone or the lip's band
+            }
             let d = off_surface(x - c.x, y - c.y, *h);
             worst_exact = worst_exact.max(d);
         }
         for p in loops.iter().flatten() {
             let [x, y] = poly::xy_mm(p.point);
+            if y < c.y {
+                continue;
+            }
             worst_mesh = worst_mesh.max(off_surface(x - c.x, y - c.y, *h));
         }
     }
