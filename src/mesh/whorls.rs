@@ -13,6 +13,7 @@ use crate::error::Result;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::columella::{self, Columella};
 use crate::mesh::fuse::unite_pieces;
+use crate::mesh::io::ply::write_ply;
 use crate::mesh::pieces::{Cut, CutPlan, crossing_pairs, cut_for_fusion};
 use crate::mesh::strips::Assembly;
 use crate::mesh::{Mesh, Sheet, VertexParam};
@@ -26,6 +27,10 @@ const PIECES_PER_WHORL: f64 = 2.0;
 /// Cuts tried in all when the union comes back crossing itself (each
 /// attempt costs a whole union).
 const FUSION_ATTEMPTS: usize = 3;
+/// A directory to write the first union's operands to, one PLY a piece:
+/// for timing the boolean against another on the very same input
+/// (BENCHMARKS.md, `scripts/bench_fusion_manifold.py`). Unset in normal use.
+const PIECES_DIR_ENV: &str = "SHELLPRINT_FUSION_PIECES";
 
 /// What fusing did: the summary's note, and whether the mesh is now the
 /// union.
@@ -69,6 +74,7 @@ pub(crate) fn fuse_whorls(
     let mut best: Option<(Mesh, usize, usize)> = None;
     let mut first_crossing = 0;
     let mut attempts = 0;
+    let mut boolean_s = 0.0;
     for attempt in 0..FUSION_ATTEMPTS {
         attempts = attempt + 1;
         let phase = attempt as f64 / FUSION_ATTEMPTS as f64;
@@ -110,7 +116,12 @@ pub(crate) fn fuse_whorls(
         if let Columella::Filled(cores) = cores {
             pieces.extend(cores.iter().map(|c| c.mesh.clone()));
         }
+        if attempt == 0 {
+            write_pieces_if_asked(&pieces)?;
+        }
+        let boolean_clock = std::time::Instant::now();
         let united = unite_pieces(pieces)?;
+        boolean_s += boolean_clock.elapsed().as_secs_f64();
         let crossing = crossing_pairs(&united, &Bvh::build(&united));
         if attempt == 0 {
             first_crossing = crossing;
@@ -137,7 +148,7 @@ pub(crate) fn fuse_whorls(
         ),
     };
     let note = format!(
-        "whorls fused: {n} pieces united, {triangles_in} → {} triangles, in {:.1} s{retried}; {core_note}",
+        "whorls fused: {n} pieces united, {triangles_in} → {} triangles, in {:.1} s ({boolean_s:.1} s of it the boolean){retried}; {core_note}",
         united.triangles.len(),
         clock.elapsed().as_secs_f64()
     );
@@ -146,6 +157,19 @@ pub(crate) fn fuse_whorls(
         note: Some(note),
         fused: true,
     })
+}
+
+/// Writes the union's operands where [`PIECES_DIR_ENV`] says, if it is set.
+fn write_pieces_if_asked(pieces: &[Mesh]) -> Result<()> {
+    let Some(dir) = std::env::var_os(PIECES_DIR_ENV) else {
+        return Ok(());
+    };
+    let dir = std::path::Path::new(&dir);
+    std::fs::create_dir_all(dir).map_err(|e| crate::error::Error::io(dir, e))?;
+    for (k, piece) in pieces.iter().enumerate() {
+        write_ply(piece, &dir.join(format!("piece-{k:02}.ply")))?;
+    }
+    Ok(())
 }
 
 /// The cuts at `phase` (a share of a piece's span past the regular cuts),
