@@ -161,7 +161,10 @@ pub fn check_and_fix(
     let mut solid = solid;
     let mut notes = Vec::new();
     let mut report = check::check_solid(&solid, profile, &opts(&spec))?;
-    if !report.pass && policy.fix && !report.thickness.ok() {
+    // A shell that crosses itself measures 0 mm where its triangles cross:
+    // a thicker wall would cross too, so it is not rebuilt for nothing.
+    let crosses = report.watertight.self_intersections > 0;
+    if !report.pass && policy.fix && !report.thickness.ok() && !crosses {
         let original = spec.wall.thickness_mm;
         let cap = original.max(FIX_MAX_WALLS * profile.min_wall_mm);
         for _ in 0..FIX_ROUNDS {
@@ -190,7 +193,12 @@ pub fn check_and_fix(
     } else {
         let hint = match (report.thickness.ok(), policy.fix) {
             (true, _) => "",
-            (false, false) => " (--fix thickens thin walls)",
+            (false, true) if report.watertight.self_intersections > 0 => {
+                " (its triangles cross where whorls meet unfused: a thicker wall would not mend that)"
+            }
+            (false, false) => {
+                " (--fix thickens thin walls; it is the default unless --thickness-mm gave the wall)"
+            }
             (false, true) => {
                 " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)"
             }

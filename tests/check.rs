@@ -743,6 +743,43 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
 }
 
 #[test]
+fn with_a_profile_thin_walls_are_thickened_by_default() {
+    // Nautilus at 1.6 mm measures about 0.9 mm where the lip's end meets the
+    // previous whorl, under hp-mjf-color's 1 mm: by default the wall is
+    // thickened and the shell rebuilt until it passes; --no-fix keeps the
+    // wall as made and refuses the shell.
+    let dir = tempfile::tempdir().unwrap();
+    let stl = dir.path().join("nautilus.stl");
+    let base = [
+        "--preset",
+        "nautilus",
+        "--tolerance",
+        "0.04",
+        "--profile",
+        "hp-mjf-color",
+    ];
+    let out = generate_to(&base, &stl);
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains("--fix: wall thickened from 1.6 mm to "),
+        "{text}"
+    );
+    // The written file passes on its own, measured by rays on the mesh.
+    let (code, v) = check_file_json("hp-mjf-color", &stl);
+    assert_eq!(code, Some(0), "{v}");
+    assert!(v["thickness"]["min_mm"].as_f64().unwrap() >= 1.0, "{v}");
+
+    let kept = dir.path().join("kept.stl");
+    let out = generate_to(&[&base[..], &["--no-fix"]].concat(), &kept);
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.contains("(80 mm, wall 1.600 mm)"), "{text}");
+    assert!(text.contains("not written"), "{text}");
+    assert!(!kept.exists());
+}
+
+#[test]
 fn force_writes_a_failing_shell_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("p.stl");

@@ -113,12 +113,17 @@ pub struct GenerateArgs {
     /// refuse (exit 1, with the report) when it fails.
     #[arg(long)]
     pub profile: Option<String>,
-    /// With --profile: where walls are too thin, thicken the wall to the
-    /// profile's minimum (rebuilding the solid) and say by how much.
-    #[arg(long, requires = "profile")]
+    /// With --profile: where walls are too thin, thicken the wall
+    /// (rebuilding the solid, up to twice the profile's minimum) and say by
+    /// how much. The default unless --thickness-mm gave the wall.
+    #[arg(long, requires = "profile", conflicts_with = "no_fix")]
     pub fix: bool,
-    /// With --profile: write the file even when the check fails.
-    #[arg(long, requires = "profile", conflicts_with = "fix")]
+    /// With --profile: judge the wall as made, never thicken it.
+    #[arg(long, requires = "profile")]
+    pub no_fix: bool,
+    /// With --profile: write the file even when the check fails (after
+    /// thickening, unless --no-fix), saying so.
+    #[arg(long, requires = "profile")]
     pub force: bool,
     /// With --profile: also write the check report (HTML) to this file.
     #[arg(long, value_name = "FILE.html", requires = "profile")]
@@ -185,8 +190,10 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
     let (spec, solid) = match loaded {
         None => (spec, solid),
         Some(p) => {
+            // A wall the user gave on the command line is theirs to judge;
+            // one from the preset or spec is thickened where it is thin.
             let policy = Policy {
-                fix: args.fix,
+                fix: args.fix || !(args.no_fix || args.shell.thickness_mm.is_some()),
                 force: args.force,
             };
             let checked = prepare::check_and_fix(spec, solid, &p, policy)?;
