@@ -110,7 +110,7 @@ pub(crate) fn fuse_whorls(
         let n = pieces.len();
         let (cores, _) = columella.get_or_insert_with(|| {
             let c = columella::cores(mesh, bvh, body.thickness_mm());
-            let note = core_note(&c, body.placement().z);
+            let note = core_note(&c, body, rows);
             (c, note)
         });
         if let Columella::Filled(cores) = cores {
@@ -209,23 +209,56 @@ fn cut_plan(mesh: &mut Mesh, body: &ShellBody, rows: &Rows, phase: f64) -> CutPl
     }
 }
 
-/// What filling the columella did, for the fusion's note (heights as
-/// printed: `lift` is the placement's z).
-fn core_note(columella: &Columella, lift: f64) -> String {
+/// What filling the columella did, for the fusion's note: heights as
+/// printed, and the turns of the printed spire (from the cut apex) whose
+/// loops' centres lie at those heights.
+fn core_note(columella: &Columella, body: &ShellBody, rows: &Rows) -> String {
     match columella {
         Columella::Filled(cores) => {
+            let lift = body.placement().z;
             let spans: Vec<String> = cores
                 .iter()
-                .map(|c| format!("{:.1}–{:.1} mm", c.z_range.0 + lift, c.z_range.1 + lift))
+                .map(|c| {
+                    let turns = match turns_at_heights(body, rows, c.z_range) {
+                        Some((a, b)) => format!("turns {a:.1}–{b:.1} from the printed apex, "),
+                        None => String::new(),
+                    };
+                    format!(
+                        "{turns}heights {:.1}–{:.1} mm",
+                        c.z_range.0 + lift,
+                        c.z_range.1 + lift
+                    )
+                })
                 .collect();
             format!(
-                "columella filled solid about the axis at heights {}",
-                spans.join(", ")
+                "columella filled solid about the axis ({})",
+                spans.join("; ")
             )
         }
         Columella::Umbilicus => "columella left as modelled (the axis runs inside the shell for less than half its height: an umbilicus)".into(),
         Columella::NothingToFill => "columella left as modelled (no height where rays from the axis meet solid all around)".into(),
     }
+}
+
+/// Loops sampled per turn to say which turns a core spans.
+const TURN_SAMPLES_PER_WHORL: f64 = 64.0;
+
+/// The first and last turn (from the first row) whose loop's centre lies
+/// between heights `z` (model coordinates), sampled
+/// [`TURN_SAMPLES_PER_WHORL`] times a turn; `None` if none does.
+fn turns_at_heights(body: &ShellBody, rows: &Rows, z: (f64, f64)) -> Option<(f64, f64)> {
+    let (t0, t1) = (*rows.theta.first()?, *rows.theta.last()?);
+    let period = body.outer().whorl_period();
+    let turns = (t1 - t0) / period;
+    let n = ((turns * TURN_SAMPLES_PER_WHORL).ceil() as usize).clamp(1, 1 << 16);
+    let inside: Vec<f64> = (0..=n)
+        .map(|k| turns * k as f64 / n as f64)
+        .filter(|&turn| {
+            let c = body.loop_centroid(t0 + turn * period).z;
+            (z.0..=z.1).contains(&c)
+        })
+        .collect();
+    Some((*inside.first()?, *inside.last()?))
 }
 
 /// How far a cut's caps are pulled inside the wall: the union's surface
