@@ -15,6 +15,9 @@ pub const FIX_ROUNDS: usize = 4;
 /// `fix` thickens the wall to at most this many times the profile's
 /// minimum: thinner spots that remain are the shape's own (a sharp apex).
 pub const FIX_MAX_WALLS: f64 = 2.0;
+/// A spot the rays measure within this many chord tolerances is no wall at
+/// all: surfaces meeting (the mesh may lose a chord tolerance on each).
+pub const NO_WALL_CHORDS: f64 = 2.0;
 
 /// `fit_to_profile` cuts the spire where it is this many times the
 /// profile's minimum wall across: a solid tip of exactly the minimum
@@ -161,10 +164,15 @@ pub fn check_and_fix(
     let mut solid = solid;
     let mut notes = Vec::new();
     let mut report = check::check_solid(&solid, profile, &opts(&spec))?;
-    // A shell that crosses itself measures 0 mm where its triangles cross:
-    // a thicker wall would cross too, so it is not rebuilt for nothing.
+    // A thicker wall would not mend a shell that crosses itself (it would
+    // cross too), nor a spot where the rays find no wall at all (surfaces
+    // meeting at a suture or an edge): neither is rebuilt for nothing.
     let crosses = report.watertight.self_intersections > 0;
-    if !report.pass && policy.fix && !report.thickness.ok() && !crosses {
+    let touching = report
+        .thickness
+        .min_mm
+        .is_some_and(|m| m <= NO_WALL_CHORDS * solid.chord_tol_mm);
+    if !report.pass && policy.fix && !report.thickness.ok() && !crosses && !touching {
         let original = spec.wall.thickness_mm;
         let cap = original.max(FIX_MAX_WALLS * profile.min_wall_mm);
         for _ in 0..FIX_ROUNDS {
@@ -178,30 +186,31 @@ pub fn check_and_fix(
             solid = build(&spec)?;
             report = check::check_solid(&solid, profile, &opts(&spec))?;
         }
-        notes.push(format!(
-            "--fix: wall thickened from {original} mm to {:.3} mm (+{:.3} mm) for {} (min wall {} mm)",
-            spec.wall.thickness_mm,
-            spec.wall.thickness_mm - original,
-            profile.name,
-            profile.min_wall_mm
-        ));
+        if spec.wall.thickness_mm > original {
+            notes.push(format!(
+                "--fix: wall thickened from {original} mm to {:.3} mm (+{:.3} mm) for {} (min wall {} mm)",
+                spec.wall.thickness_mm,
+                spec.wall.thickness_mm - original,
+                profile.name,
+                profile.min_wall_mm
+            ));
+        }
     }
     let verdict = if report.pass {
         Verdict::Pass
     } else if policy.force {
         Verdict::Forced
     } else {
-        let hint = match (report.thickness.ok(), policy.fix) {
-            (true, _) => "",
-            (false, true) if report.watertight.self_intersections > 0 => {
-                " (its triangles cross where whorls meet unfused: a thicker wall would not mend that)"
-            }
-            (false, false) => {
-                " (--fix thickens thin walls; it is the default unless --thickness-mm gave the wall)"
-            }
-            (false, true) => {
-                " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)"
-            }
+        let hint = if report.thickness.ok() {
+            ""
+        } else if !policy.fix {
+            " (--fix thickens thin walls; it is the default unless --thickness-mm gave the wall)"
+        } else if crosses {
+            " (its triangles cross where whorls meet unfused: a thicker wall would not mend that)"
+        } else if touching {
+            " (the rays find no wall at all where surfaces meet: a thicker wall would not mend that)"
+        } else {
+            " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)"
         };
         Verdict::Refused { hint: hint.into() }
     };
