@@ -324,8 +324,10 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
             body.thickness_mm()
         )));
     }
-    let placement = body.placement();
-    mesh.positions.par_iter_mut().for_each(|p| *p += placement);
+    if !fused {
+        let placement = body.placement();
+        mesh.positions.par_iter_mut().for_each(|p| *p += placement);
+    }
     let mut body = body.clone();
     body.push_notes(note);
     Ok(Solid {

@@ -33,7 +33,7 @@ const FUSION_ATTEMPTS: usize = 3;
 const PIECES_DIR_ENV: &str = "SHELLPRINT_FUSION_PIECES";
 
 /// What fusing did: the summary's note, and whether the mesh is now the
-/// union.
+/// union (then it is already placed: [`ShellBody::placement`] added).
 pub(crate) struct Fusion {
     pub note: Option<String>,
     pub fused: bool,
@@ -53,8 +53,9 @@ pub(crate) fn may_reach_into_itself(body: &ShellBody, rows: &Rows) -> bool {
     !piece_cuts(body, rows, 0.0).is_empty()
 }
 
-/// Fuses `mesh` (the assembled shell, over its `bvh`) where its whorls
-/// cross: replaces it by the union, or leaves it and says why not.
+/// Fuses `mesh` (the assembled shell in model coordinates, over its `bvh`)
+/// where its whorls cross: replaces it by the union, placed for printing,
+/// or leaves it and says why not.
 pub(crate) fn fuse_whorls(
     mesh: &mut Mesh,
     bvh: &Bvh,
@@ -115,6 +116,14 @@ pub(crate) fn fuse_whorls(
         });
         if let Columella::Filled(cores) = cores {
             pieces.extend(cores.iter().map(|c| c.mesh.clone()));
+        }
+        // United where the shell is printed, so the crossing test below is
+        // that of the final mesh: moving the union afterwards rounds its
+        // coordinates again, and a union clean in the model's coordinates
+        // crossed itself in 3 pairs once placed (argonauta, hp-mjf-color).
+        let lift = body.placement();
+        for piece in &mut pieces {
+            piece.positions.iter_mut().for_each(|q| *q += lift);
         }
         if attempt == 0 {
             write_pieces_if_asked(&pieces)?;
