@@ -1134,3 +1134,66 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
     assert!(as_failure("warnings"), "{v}");
     assert!(!as_failure("failures"), "{v}");
 }
+
+/// The shells that print (the README's table of presets × profiles):
+/// `generate --profile` writes each, and the project's check of the
+/// written STL — area-weighted normals, not the analytic shortcut —
+/// passes with one closed shell, no crossing pairs, at most 1 M triangles
+/// and 64 MB. Nautilus and argonauta are fused whorls (and fail
+/// sandstone-cjp, as the table says); the relief presets have their own
+/// test (`tests/relief.rs`).
+#[test]
+fn the_presets_that_print_pass_the_check_of_their_written_file() {
+    use rayon::prelude::*;
+    const ALL: [&str; 5] = [
+        "fdm-pla-0.4",
+        "fdm-pla-0.4-mmu",
+        "resin-msla",
+        "hp-mjf-color",
+        "sandstone-cjp",
+    ];
+    let cells: Vec<(&str, &str)> = [
+        ("raup", &ALL[..]),
+        ("dentalium", &ALL[..]),
+        ("diodora", &ALL[..]),
+        ("helcion", &ALL[..]),
+        ("patella", &ALL[..]),
+        ("nautilus", &ALL[..4]),
+        ("argonauta", &ALL[..4]),
+    ]
+    .into_iter()
+    .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))
+    .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let failures: Vec<String> = cells
+        .par_iter()
+        .filter_map(|&(preset, profile)| {
+            let stl = dir.path().join(format!("{preset}-{profile}.stl"));
+            let out = generate_to(&["--preset", preset, "--profile", profile], &stl);
+            if out.status.code() != Some(0) || !stl.exists() {
+                return Some(format!(
+                    "{preset} for {profile}: generate {:?}\n{}",
+                    out.status.code(),
+                    stdout_of(&out)
+                ));
+            }
+            let bytes = std::fs::metadata(&stl).unwrap().len();
+            let (code, v) = check_file_json(profile, &stl);
+            let w = &v["watertight"];
+            let triangles = v["mesh"]["triangles"].as_u64().unwrap();
+            let ok = code == Some(0)
+                && w["ok"] == true
+                && w["shells"] == 1
+                && w["self_intersections"] == 0
+                && triangles <= 1_000_000
+                && bytes <= 64 * 1024 * 1024;
+            (!ok).then(|| {
+                format!(
+                    "{preset} for {profile}: check of the file {code:?}, {triangles} triangles, {bytes} bytes, watertight {w}, thickness {}",
+                    v["thickness"]
+                )
+            })
+        })
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
