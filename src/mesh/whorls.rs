@@ -29,7 +29,7 @@ const PIECES_PER_WHORL: f64 = 2.0;
 const FUSION_ATTEMPTS: usize = 3;
 /// A directory to write the first union's operands to, one PLY a piece:
 /// for timing the boolean against another on the very same input
-/// (BENCHMARKS.md, `scripts/bench_fusion_manifold.py`). Unset in normal use.
+/// (BENCHMARKS.md, `scripts/bench_fusion_vs_manifold.sh`). Unset in normal use.
 const PIECES_DIR_ENV: &str = "SHELLPRINT_FUSION_PIECES";
 
 /// What fusing did: the summary's note, and whether the mesh is now the
