@@ -744,8 +744,8 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
 
 #[test]
 fn with_a_profile_thin_walls_are_thickened_by_default() {
-    // Nautilus at 1.6 mm measures about 0.9 mm at two small spots where its
-    // whorls meet, under hp-mjf-color's 1 mm: by default the wall is
+    // Nautilus at 1.6 mm measures about 0.9 mm at the two ends of its
+    // aperture's chord, under hp-mjf-color's 1 mm: by default the wall is
     // thickened and the shell rebuilt until it passes; --no-fix keeps the
     // wall as made and refuses the shell.
     let dir = tempfile::tempdir().unwrap();
