@@ -6,6 +6,11 @@ use super::lip;
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// Lip columns folded onto one corner of the inner loop, up to this many,
+/// still get a ridge each; more are a fan and keep it flat
+/// ([`Assembly::folded_at_lip`]).
+const MAX_RIDGED_FOLD: usize = 2;
+
 /// The vertex layout of the rows and the caps the whole solid needs.
 pub(crate) struct Assembly<'a> {
     /// Points around every loop.
@@ -113,15 +118,24 @@ impl Assembly<'_> {
         Some(points)
     }
 
-    /// Column `j` of the lip's inner loop is folded onto a corner (shared
-    /// with a neighbour). Such columns keep their flat fan to that corner:
-    /// their ridge is the corner vertex itself, so the fan's triangles still
-    /// all meet in it (a fan from a corner round an outer loop that is not
-    /// star-shaped from it overlaps itself, coplanar, where split).
+    /// Column `j` of the lip's inner loop is folded onto a corner shared
+    /// with more than [`MAX_RIDGED_FOLD`] columns: a fan. Such columns keep
+    /// their flat fan to that corner: their ridge is the corner vertex
+    /// itself, so the fan's triangles still all meet in it (a fan from a
+    /// corner round an outer loop that is not star-shaped from it overlaps
+    /// itself, coplanar, where split: lyria's last piece crossed itself in
+    /// 17 pairs). A corner shared by two columns only (the ends of
+    /// nautilus's and argonauta's chord) is no fan, and gets its ridge: flat,
+    /// its rim on the outer wall kept an edge of about 83°, 0.27 mm thin
+    /// whatever the wall.
     fn folded_at_lip(&self, j: u32) -> bool {
         let (last, m) = (self.nt, self.m);
         let corner = self.inner(last, j);
-        corner == self.inner(last, j + 1) || corner == self.inner(last, j + m - 1)
+        if corner != self.inner(last, j + 1) && corner != self.inner(last, j + m - 1) {
+            return false;
+        }
+        let sharing = (0..m).filter(|&k| self.inner(last, k) == corner).count();
+        sharing > MAX_RIDGED_FOLD
     }
 
     /// The lip's ridge vertex of column `j` (`base` the first ridge vertex).

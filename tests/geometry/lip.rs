@@ -29,20 +29,20 @@ fn interior_angle(mesh: &Mesh, t1: usize, t2: usize, a: u32, b: u32) -> f64 {
     }
 }
 
-/// Turritella for FDM: near the axis its walls cross the aperture's plane
-/// 20°–30° obliquely, where a flat lip met one wall at 60°–70° (the check
-/// measured a thin strip of 2.1 mm² there). Every edge between the lip's
-/// band and the walls, and the band's ridge, is at least square, where the
-/// band is still the band (the union cuts it where it meets the previous
-/// whorl).
-#[test]
-fn no_edge_of_turritellas_lip_is_acute() {
-    let profile = shellprint::printer::load("fdm-pla-0.4").unwrap();
-    let spec = shellprint::shell::presets::shell_preset("turritella").unwrap();
+/// The least angles (rim, ridge) along the edges of the lip's band of
+/// `preset` made for `profile`, and how many of each were measured. The
+/// band is the triangles whose corners all lie at the lip's θ (its two
+/// loops and the ridge), away from where the union cut it (a vertex it
+/// made): a rim is an edge of the band on a wall's triangle, a ridge an
+/// edge between two ridge vertices.
+fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize)) {
+    let profile = shellprint::printer::load(profile).unwrap();
+    let spec = shellprint::shell::presets::shell_preset(preset).unwrap();
     let (spec, _) =
         shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
     let solid = shellprint::prepare::build(&spec).unwrap();
     let mesh = &solid.mesh;
+    let lip_theta = solid.body.theta_range().1;
     let params = mesh.attributes.params.as_ref().unwrap();
     let sheet = |v: u32| params[v as usize].sheet;
     let wall = |v: u32| {
@@ -51,13 +51,9 @@ fn no_edge_of_turritellas_lip_is_acute() {
             Sheet::Outer | Sheet::Inner | Sheet::OuterChord | Sheet::InnerChord
         )
     };
-    // The band: triangles with a ridge vertex, away from where the union
-    // cut it (a vertex it made) — there the band meets another whorl.
-    let band = |t: usize| {
-        let tri = mesh.triangles[t];
-        tri.iter().any(|&v| sheet(v) == Sheet::LipRidge)
-            && tri.iter().all(|&v| sheet(v) == Sheet::LipRidge || wall(v))
-    };
+    let at_lip =
+        |v: u32| (sheet(v) == Sheet::LipRidge || wall(v)) && params[v as usize].theta == lip_theta;
+    let band = |t: usize| mesh.triangles[t].iter().all(|&v| at_lip(v));
     let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
     for (t, tri) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
@@ -69,14 +65,11 @@ fn no_edge_of_turritellas_lip_is_acute() {
     for (&(a, b), ts) in &edges {
         let [t1, t2] = ts[..] else { continue };
         let (in1, in2) = (band(t1), band(t2));
-        let rim_edge = wall(a) && wall(b);
-        if in1 && in2 && !rim_edge {
-            // Inside the band: its ridge (one end on the ridge) or a fold
-            // across it.
+        if in1 && in2 {
             if sheet(a) == Sheet::LipRidge && sheet(b) == Sheet::LipRidge {
                 ridges.push(interior_angle(mesh, t1, t2, a, b));
             }
-        } else if (in1 ^ in2) && rim_edge {
+        } else if (in1 ^ in2) && wall(a) && wall(b) {
             let (tb, tw) = if in1 { (t1, t2) } else { (t2, t1) };
             if mesh.triangles[tw].iter().all(|&v| wall(v)) {
                 rims.push(interior_angle(mesh, tb, tw, a, b));
@@ -84,18 +77,35 @@ fn no_edge_of_turritellas_lip_is_acute() {
         }
     }
     let least = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-    assert!(
-        rims.len() > 100 && ridges.len() > 50,
-        "{} {}",
-        rims.len(),
-        ridges.len()
-    );
-    let (rim, ridge) = (least(&rims), least(&ridges));
+    ((least(&rims), rims.len()), (least(&ridges), ridges.len()))
+}
+
+/// Turritella for FDM: near the axis its walls cross the aperture's plane
+/// 20°–30° obliquely, where a flat lip met one wall at 60°–70° (the check
+/// measured a thin strip of 2.1 mm² there). Every edge between the lip's
+/// band and the walls, and the band's ridge, is at least square.
+#[test]
+fn no_edge_of_turritellas_lip_is_acute() {
+    let ((rim, rims), (ridge, ridges)) = least_lip_angles("turritella", "fdm-pla-0.4");
+    assert!(rims > 100 && ridges > 50, "{rims} {ridges}");
     // Measured: least rim 88.7° (a flat band: about 68° at the columellar
     // lip, from the check's normals), least ridge 91°. The wall's triangle
     // next to a rim leans on one column's previous row or the other's, so a
     // few degrees below the ridge's right angle are the mesh's, not the
     // design's.
+    assert!(rim >= 85.0, "a rim of the lip at {rim:.2}°");
+    assert!(ridge >= 89.0, "the lip's ridge at {ridge:.2}°");
+}
+
+/// Nautilus for sandstone: at both ends of its aperture's chord two lip
+/// columns fold onto one corner of the inner loop; flat there, the band met
+/// the chord's wall at 81.8° (measured by this test with such pairs kept
+/// flat; the check found 0.27 mm there whatever the wall). Folded pairs
+/// get their ridge too.
+#[test]
+fn no_edge_of_nautiluss_lip_is_acute_at_the_chords_ends() {
+    let ((rim, rims), (ridge, ridges)) = least_lip_angles("nautilus", "sandstone-cjp");
+    assert!(rims > 100 && ridges > 50, "{rims} {ridges}");
     assert!(rim >= 85.0, "a rim of the lip at {rim:.2}°");
     assert!(ridge >= 89.0, "the lip's ridge at {ridge:.2}°");
 }
