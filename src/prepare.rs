@@ -164,15 +164,12 @@ pub fn check_and_fix(
     let mut solid = solid;
     let mut notes = Vec::new();
     let mut report = check::check_solid(&solid, profile, &opts(&spec))?;
-    // A thicker wall would not mend a shell that crosses itself (it would
-    // cross too), nor a spot where the rays find no wall at all (surfaces
-    // meeting at a suture or an edge): neither is rebuilt for nothing.
-    let crosses = report.watertight.self_intersections > 0;
-    let touching = report
-        .thickness
-        .min_mm
-        .is_some_and(|m| m <= NO_WALL_CHORDS * solid.chord_tol_mm);
-    if !report.pass && policy.fix && !report.thickness.ok() && !crosses && !touching {
+    let no_wall_mm = NO_WALL_CHORDS * solid.chord_tol_mm;
+    if !report.pass
+        && policy.fix
+        && !report.thickness.ok()
+        && unmendable(&report, no_wall_mm).is_none()
+    {
         let original = spec.wall.thickness_mm;
         let cap = original.max(FIX_MAX_WALLS * profile.min_wall_mm);
         for _ in 0..FIX_ROUNDS {
@@ -205,12 +202,10 @@ pub fn check_and_fix(
             ""
         } else if !policy.fix {
             " (--fix thickens thin walls; it is the default unless --thickness-mm gave the wall)"
-        } else if crosses {
-            " (its triangles cross where whorls meet unfused: a thicker wall would not mend that)"
-        } else if touching {
-            " (the rays find no wall at all where surfaces meet: a thicker wall would not mend that)"
         } else {
-            " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)"
+            unmendable(&report, no_wall_mm).unwrap_or(
+                " (what is still thin is thinner than the wall: the shape itself, e.g. a sharp apex)",
+            )
         };
         Verdict::Refused { hint: hint.into() }
     };
@@ -221,6 +216,22 @@ pub fn check_and_fix(
         notes,
         verdict,
     })
+}
+
+/// Why a thicker wall would not mend what `report` found, if it would not:
+/// a shell that crosses itself (a thicker one crosses too), or a spot where
+/// the rays find no wall at all (within `no_wall_mm`: surfaces meeting at a
+/// suture or an edge). Neither is rebuilt for nothing.
+fn unmendable(report: &Report, no_wall_mm: f64) -> Option<&'static str> {
+    if report.watertight.self_intersections > 0 {
+        Some(" (its triangles cross where whorls meet unfused: a thicker wall would not mend that)")
+    } else if report.thickness.min_mm.is_some_and(|m| m <= no_wall_mm) {
+        Some(
+            " (the rays find no wall at all where surfaces meet: a thicker wall would not mend that)",
+        )
+    } else {
+        None
+    }
 }
 
 /// The next wall thickness to try: at least the profile's minimum, and

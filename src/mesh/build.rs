@@ -17,6 +17,7 @@ use crate::shell::spec::ShellSpec;
 use crate::tolerances::MAX_COARSENED_CHORD_TOL_MM;
 use glam::DVec3;
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// A mesh of a shell body, with the body it was drawn from.
 #[derive(Debug, Clone)]
@@ -292,10 +293,15 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     if body.sigma() < 0.0 {
         mesh.flip();
     }
-    cap_normals(&mesh, &mut normals, &[apex_centre, Some(end_centre)]);
-    if let Some(r) = assembly.lip_ridge {
-        ridge_normals(&mesh, &mut normals, r..r + m as u32);
-    }
+    // The caps' centres and the lip's ridge (those of folded columns are
+    // unused) get the area-weighted normal of their triangles.
+    let ridge = assembly.lip_ridge.map_or(0..0, |r| r..r + m as u32);
+    let made: Vec<u32> = [apex_centre, Some(end_centre)]
+        .into_iter()
+        .flatten()
+        .chain(ridge)
+        .collect();
+    area_weighted_normals(&mesh, &mut normals, &made);
     mesh.attributes.normals = Some(normals);
     mesh.attributes.params = Some(params);
     // A shell of more than a whorl may reach into itself: where it does,
@@ -582,35 +588,21 @@ impl Channels {
     }
 }
 
-/// Cap centres get the area-weighted normal of their fan.
-fn cap_normals(mesh: &Mesh, normals: &mut [DVec3], centres: &[Option<u32>]) {
-    let centres: Vec<u32> = centres.iter().flatten().copied().collect();
-    let mut acc = vec![DVec3::ZERO; centres.len()];
+/// Sets the normal of each vertex in `vertices` to the area-weighted normal
+/// of its triangles (one pass over the mesh).
+fn area_weighted_normals(mesh: &Mesh, normals: &mut [DVec3], vertices: &[u32]) {
+    let slot: HashMap<u32, usize> = vertices.iter().enumerate().map(|(k, &v)| (v, k)).collect();
+    let mut acc = vec![DVec3::ZERO; vertices.len()];
     for &[a, b, c] in &mesh.triangles {
+        let [pa, pb, pc] = [a, b, c].map(|k| mesh.positions[k as usize]);
         for v in [a, b, c] {
-            if let Some(k) = centres.iter().position(|&x| x == v) {
-                let [pa, pb, pc] = [a, b, c].map(|k| mesh.positions[k as usize]);
+            if let Some(&k) = slot.get(&v) {
                 acc[k] += (pb - pa).cross(pc - pa);
             }
         }
     }
-    for (k, n) in acc.into_iter().enumerate() {
-        normals[centres[k] as usize] = n.normalize_or_zero();
-    }
-}
-
-/// The lip's ridge vertices (indices `ridge`; those of folded columns are
-/// unused) get the area-weighted normal of their triangles.
-fn ridge_normals(mesh: &Mesh, normals: &mut [DVec3], ridge: std::ops::Range<u32>) {
-    let mut acc = vec![DVec3::ZERO; ridge.len()];
-    for &[a, b, c] in &mesh.triangles {
-        let [pa, pb, pc] = [a, b, c].map(|k| mesh.positions[k as usize]);
-        for v in [a, b, c].into_iter().filter(|v| ridge.contains(v)) {
-            acc[(v - ridge.start) as usize] += (pb - pa).cross(pc - pa);
-        }
-    }
-    for (k, n) in acc.into_iter().enumerate() {
-        normals[ridge.start as usize + k] = n.normalize_or_zero();
+    for (&v, n) in vertices.iter().zip(acc) {
+        normals[v as usize] = n.normalize_or_zero();
     }
 }
 

@@ -260,14 +260,12 @@ fn turns_at_heights(body: &ShellBody, rows: &Rows, z: (f64, f64)) -> Option<(f64
     let period = body.outer().whorl_period();
     let turns = (t1 - t0) / period;
     let n = ((turns * TURN_SAMPLES_PER_WHORL).ceil() as usize).clamp(1, 1 << 16);
-    let inside: Vec<f64> = (0..=n)
+    (0..=n)
         .map(|k| turns * k as f64 / n as f64)
-        .filter(|&turn| {
-            let c = body.loop_centroid(t0 + turn * period).z;
-            (z.0..=z.1).contains(&c)
+        .filter(|&turn| (z.0..=z.1).contains(&body.loop_centroid(t0 + turn * period).z))
+        .fold(None, |span, turn| {
+            Some(span.map_or((turn, turn), |(a, _)| (a, turn)))
         })
-        .collect();
-    Some((*inside.first()?, *inside.last()?))
 }
 
 /// How far a cut's caps are pulled inside the wall: the union's surface
