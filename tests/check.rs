@@ -744,10 +744,11 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
 
 #[test]
 fn with_a_profile_thin_walls_are_thickened_by_default() {
-    // Nautilus at 1.6 mm measures about 0.9 mm at the two ends of its
-    // aperture's chord, under hp-mjf-color's 1 mm: by default the wall is
-    // thickened and the shell rebuilt until it passes; --no-fix keeps the
-    // wall as made and refuses the shell.
+    // Nautilus for sandstone, made at 3 mm plus twice the chord tolerance,
+    // measures a little under 3 mm where its lip's bead meets the previous
+    // whorl by the umbilicus: by default the wall is thickened and the
+    // shell rebuilt until it passes; --no-fix keeps the wall as made and
+    // refuses the shell.
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("nautilus.stl");
     let base = [
@@ -756,25 +757,25 @@ fn with_a_profile_thin_walls_are_thickened_by_default() {
         "--tolerance",
         "0.04",
         "--profile",
-        "hp-mjf-color",
+        "sandstone-cjp",
     ];
     let out = generate_to(&base, &stl);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(
-        text.contains("--fix: wall thickened from 1.6 mm to "),
+        text.contains("--fix: wall thickened from 3.08 mm to "),
         "{text}"
     );
     // The written file passes on its own, measured by rays on the mesh.
-    let (code, v) = check_file_json("hp-mjf-color", &stl);
+    let (code, v) = check_file_json("sandstone-cjp", &stl);
     assert_eq!(code, Some(0), "{v}");
-    assert!(v["thickness"]["min_mm"].as_f64().unwrap() >= 1.0, "{v}");
+    assert!(v["thickness"]["min_mm"].as_f64().unwrap() >= 3.0, "{v}");
 
     let kept = dir.path().join("kept.stl");
     let out = generate_to(&[&base[..], &["--no-fix"]].concat(), &kept);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(1), "{text}");
-    assert!(text.contains("(80 mm, wall 1.600 mm)"), "{text}");
+    assert!(text.contains("(80 mm, wall 3.080 mm)"), "{text}");
     assert!(text.contains("not written"), "{text}");
     assert!(!kept.exists());
 }
@@ -1139,9 +1140,9 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
 /// `generate --profile` writes each, and the project's check of the
 /// written STL — area-weighted normals, not the analytic shortcut —
 /// passes with one closed shell, no crossing pairs, at most 1 M triangles
-/// and 64 MB. Nautilus and argonauta are fused whorls (and fail
-/// sandstone-cjp, as the table says); the relief presets have their own
-/// test (`tests/relief.rs`).
+/// and 64 MB. Nautilus and argonauta are fused whorls (for sandstone-cjp
+/// after the default fix thickened their wall); the relief presets have
+/// their own test (`tests/relief.rs`).
 #[test]
 fn the_presets_that_print_pass_the_check_of_their_written_file() {
     use rayon::prelude::*;
@@ -1158,8 +1159,8 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ("diodora", &ALL[..]),
         ("helcion", &ALL[..]),
         ("patella", &ALL[..]),
-        ("nautilus", &ALL[..4]),
-        ("argonauta", &ALL[..4]),
+        ("nautilus", &ALL[..]),
+        ("argonauta", &ALL[..]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))

@@ -29,7 +29,7 @@ pub fn pattern_coords(pattern: &SurfacePattern, p: VertexParam) -> (f64, f64) {
         | Sheet::ApexCap
         | Sheet::InnerCap
         | Sheet::LipCap
-        | Sheet::LipRidge
+        | Sheet::LipBead
         | Sheet::Cut
         | Sheet::Derived => p.s,
     };

@@ -7,6 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::mesh::bvh::Bvh;
+use crate::mesh::lip;
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
 use crate::mesh::whorls::{self, Fusion, fuse_whorls, may_reach_into_itself};
@@ -259,28 +260,31 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         inner_collapse: &inner_collapse,
         apex_centre,
         end_centre,
-        lip_ridge: None,
+        lip_bead: None,
+        flat_folds: Vec::new(),
     };
-    // The lip's band folds along a ridge so no edge of it is acute (`lip`).
-    if let Some(ridge) = assembly.lip_ridge_points(&vertices.positions, body.thickness_mm()) {
-        assembly.lip_ridge = Some(vertices.len() as u32);
+    // The lip's band is a round bead, so no edge of it is acute (`lip`).
+    if let Some(bead) = assembly.lip_bead_points(&vertices.positions, body.thickness_mm()) {
+        assembly.lip_bead = Some(vertices.len() as u32);
         let (s0, s1) = body.outer().s_range();
-        for (j, p) in ridge.into_iter().enumerate() {
+        for (j, points) in bead.into_iter().enumerate() {
             let outer = vertices.params[nt * m + j];
             // A chord column's λ, as the s it stands for (s-end at λ = 0).
             let s = match outer.sheet {
                 Sheet::OuterChord => s1 + outer.s * (s0 - s1),
                 _ => outer.s,
             };
-            vertices.push(&RowVertex {
-                p,
-                n: DVec3::ZERO,
-                param: VertexParam {
-                    sheet: Sheet::LipRidge,
-                    s,
-                    theta: t1,
-                },
-            });
+            for p in points {
+                vertices.push(&RowVertex {
+                    p,
+                    n: DVec3::ZERO,
+                    param: VertexParam {
+                        sheet: Sheet::LipBead,
+                        s,
+                        theta: t1,
+                    },
+                });
+            }
         }
     }
     let Channels {
@@ -288,18 +292,21 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         mut normals,
         params,
     } = vertices;
+    assembly.flatten_crossing_folds(&positions);
     let triangles = assembly.triangles(&positions);
     let mut mesh = Mesh::new(positions, triangles);
     if body.sigma() < 0.0 {
         mesh.flip();
     }
-    // The caps' centres and the lip's ridge (those of folded columns are
+    // The caps' centres and the lip's bead (those of folded columns are
     // unused) get the area-weighted normal of their triangles.
-    let ridge = assembly.lip_ridge.map_or(0..0, |r| r..r + m as u32);
+    let bead = assembly
+        .lip_bead
+        .map_or(0..0, |b| b..b + (m * lip::BEAD_POINTS) as u32);
     let made: Vec<u32> = [apex_centre, Some(end_centre)]
         .into_iter()
         .flatten()
-        .chain(ridge)
+        .chain(bead)
         .collect();
     area_weighted_normals(&mesh, &mut normals, &made);
     mesh.attributes.normals = Some(normals);

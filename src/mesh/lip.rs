@@ -1,5 +1,6 @@
 //! The lip's bead: where the walls end, the band from the outer loop to the
-//! inner one rises to a ridge so that no edge of the lip is acute.
+//! inner one is rounded, a half-round bead tangent to both walls, so that
+//! no edge of the lip is acute and the wall reads its full thickness there.
 //!
 //! The lip lies in the aperture's plane, but the walls cross that plane
 //! obliquely wherever the surface's growth direction tilts out of it (near
@@ -11,88 +12,127 @@
 //! nautilus and argonauta 0.5–0.6 mm² each side), and printed as a
 //! feathered edge. A real lip is rounded.
 //!
-//! So the band is folded along a ridge in front of the walls' middle: high
-//! enough that each wall meets it at a right angle or more, never so high
-//! that the ridge itself turns acute (at most half the band's width: a
-//! right angle at the ridge). Tilts beyond 45° keep part of their edge.
+//! A band folded once along a ridge (square at both rims) mended the acute
+//! edges but not the reading: at a square rim the band's large triangles
+//! outweigh the wall's small last row in the vertex's normal, and its ray
+//! runs along the wall's surface, out of the solid within a fraction of
+//! the wall (turritella's columellar lip: 0.38 mm at a 1.6 mm wall); the
+//! ridge's own facets read 0.6–0.7 of the wall. On a round bead every
+//! normal points through the bead's centre into the wall, and at the rims
+//! the bead runs on from the wall without an edge: a ray from anywhere on
+//! it crosses at least the wall's thickness.
 
 use glam::DVec3;
 
-/// How much further forward than the least right-angle height the ridge
-/// stands, as a share of the band's half-width (about 6° at the rim): the
-/// wall's triangles next to the rim lean on either column's previous row,
-/// not exactly the direction the ridge was placed from.
-const RIDGE_MARGIN: f64 = 0.1;
-/// Bands up to this many walls wide get the whole ridge; from there it
-/// fades to none at [`FLAT_WIDTH_WALLS`].
+/// Where the bead's points stand on its half round, in degrees from the
+/// outer rim's side (0°) to the inner one's (180°). Close to the ends the
+/// first and last, so that the chord from a rim over a straight run (an
+/// oblique cut, below) keeps within 0.12% of the wall of the run's line; the
+/// longer chords next to them lie on the bead's front, so those points'
+/// normals lean back into the wall.
+const BEAD_ANGLES_DEG: [f64; 5] = [4.0, 45.0, 90.0, 135.0, 176.0];
+/// Points across the bead between the two rims (the rims themselves are
+/// the walls' last loops).
+pub const BEAD_POINTS: usize = BEAD_ANGLES_DEG.len();
+/// Bands up to this many walls wide (square to the walls) get the whole
+/// bead; from there it fades to a flat band at [`FLAT_WIDTH_WALLS`].
 const FULL_WIDTH_WALLS: f64 = 1.5;
 const FLAT_WIDTH_WALLS: f64 = 3.0;
+/// Walls crossing the lip's plane more obliquely than this (tan 60°) run
+/// along the band rather than into it: no bead.
+const MAX_TILT_TAN: f64 = 1.732;
 
-/// The ridge point between the outer loop's point `o` and the inner loop's
-/// `i` at the lip. `o_back` and `i_back` point from each along its wall,
-/// away from the lip (towards the previous row); `rim` runs along the lip.
-/// The ridge stands from the band's middle in the direction ahead of both
-/// walls, as far as makes the angle at both rims at least a right angle,
-/// capped at half the band's width. Where the band has no width, or the
-/// walls give no direction, the middle is the ridge (a flat band).
+/// How a bead meets walls that cross the lip's plane obliquely.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum LipCut {
+    /// Cut square to the walls: the rim further back runs on straight.
+    Square,
+    /// A half round sheared from rim to rim: for columns that share their
+    /// inner rim with a neighbour (a fold), whose beads must meet there
+    /// from the same side (cut square, one column's run and the other's
+    /// round met at the shared corner folded over each other: nautilus's
+    /// chord ends on sandstone, 3 crossing pairs).
+    Sheared,
+    /// Half way between the two: a column next to a fold, so that the
+    /// bead's points do not step from one cut to the other between two
+    /// columns (measured at nautilus's chord ends: a 55° edge along the
+    /// bead there).
+    Between,
+}
+
+/// The bead between the outer loop's point `o` and the inner loop's `i`
+/// at the lip, from `o` to `i` (both excluded). `o_back` and `i_back` point
+/// from each along its wall, away from the lip (towards the previous row);
+/// `rim` runs along the lip.
+///
+/// The walls are cut square and rounded: where they cross the lip's plane
+/// obliquely, the rim further back runs on straight ahead of its wall to
+/// where the other rim is, and from there a half round of the wall's
+/// thickness (square to the walls) joins the two, leaving and meeting the
+/// walls straight ahead. A ray square to a wall from either rim then
+/// crosses the full wall (on a half round across an oblique cut it left
+/// through the round: nautilus's outer lip, cut 10° obliquely, read 0.95
+/// of the wall).
 ///
 /// Only a band about as wide as the wall (`wall_mm`) is a wall's end: where
 /// the inner loop folds onto a corner, the band from the outer loop to that
-/// corner is a face of solid section several walls wide, and a ridge across
-/// it would stand far out. The ridge fades to the flat band between 1.5 and
-/// 3 walls' width.
-pub(crate) fn ridge_point(
+/// corner is a face of solid section several walls wide, and a bead across
+/// it would stand far out. The bead flattens between 1.5 and 3 walls'
+/// width. Where the band has no width, or the walls give no direction
+/// ahead, the bead is the flat band.
+pub(crate) fn bead_points(
     o: DVec3,
     o_back: DVec3,
     i: DVec3,
     i_back: DVec3,
     rim: DVec3,
     wall_mm: f64,
-) -> DVec3 {
-    let mid = 0.5 * (o + i);
+    cut: LipCut,
+) -> [DVec3; BEAD_POINTS] {
     let across = i - o;
-    let half_width = 0.5 * across.length();
+    let flat: [DVec3; BEAD_POINTS] =
+        std::array::from_fn(|k| o + across * (BEAD_ANGLES_DEG[k] / 180.0));
+    let rim = rim.normalize_or_zero();
+    // Each wall's direction ahead, out of the lip, square to the rim.
+    let ahead = |b: DVec3| -(b - b.dot(rim) * rim).normalize_or_zero();
+    let mean = ahead(o_back) + ahead(i_back);
+    if mean.length() < 0.5 {
+        return flat;
+    }
+    // The band in the walls' frame: `lead` how far the inner rim stands
+    // ahead of the outer one, `width` the wall square to the walls.
+    let f = mean.normalize();
+    let lead = across.dot(f);
+    let square = across - lead * f;
+    let width = square.length();
+    if width <= 1e-9 || lead.abs() > MAX_TILT_TAN * width {
+        return flat;
+    }
     let fade = {
-        let x = ((across.length() / wall_mm - FULL_WIDTH_WALLS)
-            / (FLAT_WIDTH_WALLS - FULL_WIDTH_WALLS))
+        let x = ((width / wall_mm - FULL_WIDTH_WALLS) / (FLAT_WIDTH_WALLS - FULL_WIDTH_WALLS))
             .clamp(0.0, 1.0);
         1.0 - x * x * (3.0 - 2.0 * x)
     };
     if fade <= 0.0 {
-        return mid;
+        return flat;
     }
-    let Some(e) = across.try_normalize() else {
-        return mid;
-    };
-    let rim = rim.normalize_or_zero();
-    // Each wall's direction away from the lip, square to the rim.
-    let back = |b: DVec3| (b - b.dot(rim) * rim).normalize_or_zero();
-    let (bo, bi) = (back(o_back), back(i_back));
-    // Ahead of both walls, square to the band.
-    let ahead = -(bo + bi);
-    let square = ahead - ahead.dot(e) * e;
-    // Walls running along the band give no direction ahead of both.
-    if square.length() < 0.5 * ahead.length() {
-        return mid;
-    }
-    let g = square.normalize();
-    // The rim at `x` with its wall going back along `b` is at least a right
-    // angle when (ridge − x)·b ≤ 0: with ridge = mid + h·g, h ≥ (mid − x)·b /
-    // (−g·b).
-    let least = |x: DVec3, b: DVec3| {
-        let run = -g.dot(b);
-        if run <= 1e-9 {
-            // The wall runs forward or along the band: no height helps.
-            return half_width;
-        }
-        ((mid - x).dot(b) / run).max(0.0)
-    };
-    // Continuous in the columns' geometry (a step between neighbours would
-    // fold the band where many columns share one corner of the inner loop):
-    // every ridge stands at least the margin forward.
-    let needed = least(o, bo).max(least(i, bi));
-    let h = (needed + RIDGE_MARGIN * half_width).min(half_width);
-    mid + fade * h * g
+    let y = square / width;
+    let r = 0.5 * width;
+    std::array::from_fn(|k| {
+        let a = BEAD_ANGLES_DEG[k].to_radians();
+        // How far ahead of the outer rim the round's foot is at `a`: where
+        // the rim further ahead is (the other one's straight run to there
+        // needs no point of its own), or sheared from rim to rim.
+        let square = lead.max(0.0);
+        let sheared = 0.5 * lead * (1.0 - a.cos());
+        let foot = match cut {
+            LipCut::Square => square,
+            LipCut::Sheared => sheared,
+            LipCut::Between => 0.5 * (square + sheared),
+        };
+        let bead = o + (foot + r * a.sin()) * f + (r * (1.0 - a.cos())) * y;
+        flat[k] + fade * (bead - flat[k])
+    })
 }
 
 #[cfg(test)]
@@ -105,64 +145,140 @@ mod tests {
         (a - at).angle_between(b - at).to_degrees()
     }
 
+    const T: f64 = 2.0;
+
     /// A wall of thickness 2 between the planes y = 0 (outer) and y = 2
     /// (inner), running back along −x, cut by a plane tilted `tilt_deg`
     /// from square: the outer rim at x = 0, the inner one at x = 2·tan(τ).
-    /// Returns the two rims' angles and the ridge's, in degrees.
-    fn tilted_wall(tilt_deg: f64) -> (f64, f64, f64) {
-        let t = 2.0;
+    /// Returns the lip's section from a point back on the outer wall to
+    /// one back on the inner wall: wall, rim, bead, rim, wall.
+    fn tilted_wall(tilt_deg: f64) -> Vec<DVec3> {
         let o = DVec3::ZERO;
-        let i = DVec3::new(t * tilt_deg.to_radians().tan(), t, 0.0);
+        let i = DVec3::new(T * tilt_deg.to_radians().tan(), T, 0.0);
         let back = DVec3::new(-1.0, 0.0, 0.0);
-        let rim = DVec3::Z;
-        let r = ridge_point(o, back, i, back, rim, t);
-        (angle(o, o + back, r), angle(i, i + back, r), angle(r, o, i))
+        let bead = bead_points(o, back, i, back, DVec3::Z, T, LipCut::Square);
+        let mut path = vec![o + 5.0 * back, o];
+        path.extend(bead);
+        path.extend([i, i + 5.0 * back]);
+        path
     }
 
-    /// Square to its walls, the band rises only by the margin: both rims
-    /// a little over a right angle, the ridge nearly flat.
-    #[test]
-    fn a_square_end_rises_by_the_margin() {
-        let (ao, ai, ar) = tilted_wall(0.0);
-        let rise = RIDGE_MARGIN.atan().to_degrees();
-        assert!((ao - 90.0 - rise).abs() < 1e-9, "{ao}");
-        assert!((ai - 90.0 - rise).abs() < 1e-9, "{ai}");
-        assert!((ar - 180.0 + 2.0 * rise).abs() < 1e-9, "{ar}");
+    /// The section's angle at each of its points from the outer rim to
+    /// the inner one.
+    fn angles(path: &[DVec3]) -> Vec<f64> {
+        path.windows(3).map(|w| angle(w[1], w[0], w[2])).collect()
     }
 
-    /// Tilted 25° (the flat end's inner rim would be 65°): every edge is a
-    /// right angle or more.
+    /// Where the section crosses the line x = `x` (its y values).
+    fn crossings(path: &[DVec3], x: f64) -> Vec<f64> {
+        path.windows(2)
+            .filter_map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let lo = a.x.min(b.x);
+                let hi = a.x.max(b.x);
+                (lo <= x && x <= hi && hi > lo).then(|| a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x))
+            })
+            .collect()
+    }
+
+    /// The wall the check's ray reads from bead point `k` of the section:
+    /// along the inward normal between its neighbours, to the far wall's
+    /// plane (y = 0 or y = T; the bead's own far side is beyond it).
+    fn ray_reading(path: &[DVec3], k: usize) -> f64 {
+        let (a, p, b) = (path[k - 1], path[k], path[k + 1]);
+        let tangent = (b - a).normalize();
+        // The section runs outer → inner round the bead, the solid on its
+        // left-hand side seen from +z: inward is the tangent turned left.
+        let inward = DVec3::new(-tangent.y, tangent.x, 0.0);
+        assert!(inward.x <= 1e-12, "{inward}");
+        if inward.y > 0.0 {
+            (T - p.y) / inward.y
+        } else if inward.y < 0.0 {
+            -p.y / inward.y
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Square to its walls the bead is a half round of the wall's radius:
+    /// its middle stands half the wall in front, no angle along it is
+    /// sharper than 135°, the walls run on into it (rims near 180°), and
+    /// the check's ray reads at least the wall from every point of it.
     #[test]
-    fn a_tilted_end_has_no_acute_edge() {
-        for tilt in [10.0, 25.0, 40.0, -25.0] {
-            let (ao, ai, ar) = tilted_wall(tilt);
-            for a in [ao, ai, ar] {
-                assert!(a >= 90.0 - 1e-9, "tilt {tilt}: {ao} {ai} {ar}");
+    fn a_square_end_is_a_half_round() {
+        let path = tilted_wall(0.0);
+        let middle = path[2 + BEAD_POINTS / 2];
+        assert!(
+            middle.distance(DVec3::new(1.0, 1.0, 0.0)) < 1e-12,
+            "{middle}"
+        );
+        for p in &path[2..2 + BEAD_POINTS] {
+            let from_centre = p.distance(DVec3::new(0.0, 1.0, 0.0));
+            assert!((from_centre - 1.0).abs() < 1e-12, "{p}");
+        }
+        let all = angles(&path);
+        assert!(all[0] > 175.0 && *all.last().unwrap() > 175.0, "{all:?}");
+        for a in &all {
+            assert!(*a >= 135.0 - 1e-9 && *a <= 180.0, "{all:?}");
+        }
+        for k in 2..2 + BEAD_POINTS {
+            let d = ray_reading(&path, k);
+            assert!(d >= T - 1e-9, "bead point {k} reads {d}");
+        }
+    }
+
+    /// Cut obliquely (up to 55°, either way): no angle along the section is
+    /// sharper than 110°, and square to the walls from either rim the
+    /// section is the full wall across (a flat band across a cut tilted τ
+    /// has a rim of 90° − τ, and a half round across it reads less).
+    #[test]
+    fn an_oblique_end_is_cut_square_and_rounded() {
+        for tilt in [10.0, 25.0, 40.0, 55.0, -10.0, -25.0, -55.0] {
+            let path = tilted_wall(tilt);
+            let all = angles(&path);
+            for a in &all {
+                assert!(*a >= 110.0, "tilt {tilt}: {all:?}");
             }
-            // Flat, the acute rim would be 90° − |τ|.
-            assert!(ao.min(ai) > 90.0 - tilt.abs(), "{tilt}");
+            let (o, i) = (path[1], path[2 + BEAD_POINTS]);
+            // From the outer rim up to the inner side, from the inner rim
+            // down to the outer side.
+            let up = crossings(&path, o.x).into_iter().fold(0.0, f64::max);
+            let down = crossings(&path, i.x).into_iter().fold(T, f64::min);
+            assert!(up >= T * (1.0 - 0.0013), "tilt {tilt}: {up}");
+            assert!(T - down >= T * (1.0 - 0.0013), "tilt {tilt}: {down}");
+            for k in 2..2 + BEAD_POINTS {
+                let d = ray_reading(&path, k);
+                assert!(
+                    d >= T * (1.0 - 0.0013),
+                    "tilt {tilt}: bead point {k} reads {d}"
+                );
+            }
+        }
+    }
+
+    /// Walls crossing the lip's plane at more than 60° run along the band:
+    /// it stays flat.
+    #[test]
+    fn a_band_along_the_walls_stays_flat() {
+        let path = tilted_wall(62.0);
+        let (o, i) = (path[1], path[2 + BEAD_POINTS]);
+        for (k, p) in path[2..2 + BEAD_POINTS].iter().enumerate() {
+            let on = o + (i - o) * (BEAD_ANGLES_DEG[k] / 180.0);
+            assert!(p.distance(on) < 1e-12, "{p}");
         }
     }
 
     /// A band three walls wide (the inner loop folded onto a corner) stays
-    /// flat: its ridge is the middle.
+    /// flat: its bead is the straight band.
     #[test]
     fn a_wide_band_stays_flat() {
         let o = DVec3::ZERO;
         let i = DVec3::new(0.5, 6.0, 0.0);
         let back = DVec3::new(-1.0, 0.0, 0.0);
-        let r = ridge_point(o, back, i, back, DVec3::Z, 2.0);
-        assert!(r.distance(0.5 * (o + i)) < 1e-12, "{r}");
-    }
-
-    /// Beyond about 48° the band is more than 1.5 walls wide and the ridge
-    /// is lowered (at 60°, two walls wide, to about three quarters): the
-    /// acute rim keeps part of its edge, but less than flat, and the ridge
-    /// stays obtuse.
-    #[test]
-    fn a_steep_tilt_keeps_an_obtuse_ridge() {
-        let (ao, ai, ar) = tilted_wall(60.0);
-        assert!(ar > 90.0 && ar < 180.0, "{ar}");
-        assert!(ao.min(ai) > 30.0 + 10.0 && ao.min(ai) < 90.0, "{ao} {ai}");
+        let bead = bead_points(o, back, i, back, DVec3::Z, 2.0, LipCut::Square);
+        for (k, p) in bead.iter().enumerate() {
+            let on = o + (i - o) * (BEAD_ANGLES_DEG[k] / 180.0);
+            assert!(p.distance(on) < 1e-12, "{p}");
+        }
     }
 }

@@ -8,6 +8,7 @@ pub mod fuse;
 pub mod intersect;
 pub mod io;
 mod lip;
+pub use lip::BEAD_POINTS as LIP_BEAD_POINTS;
 mod pieces;
 mod strips;
 pub mod tessellate;
@@ -49,9 +50,9 @@ pub enum Sheet {
     InnerCap,
     /// The centre of the cap closing the lip of a shell with no cavity.
     LipCap,
-    /// The ridge of the lip's band (a shell with a cavity): (s or λ of its
+    /// The lip's bead across its band (a shell with a cavity): (s or λ of its
     /// column, θ of the lip).
-    LipRidge,
+    LipBead,
     /// The centre of a cap across a section where the shell was cut into
     /// pieces for fusion (the union removes these caps).
     Cut,

@@ -2,14 +2,14 @@
 //! between rows, and how a run of rows is closed at its ends (apex cap,
 //! lip, or — for a piece cut out for fusion — a cap across the section).
 
-use super::lip;
+use super::{intersect, lip};
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Lip columns folded onto one corner of the inner loop, up to this many,
-/// still get a ridge each; more are a fan and keep it flat
-/// ([`Assembly::folded_at_lip`]).
-const MAX_RIDGED_FOLD: usize = 2;
+/// A fold of more lip columns than this onto one corner of the inner loop
+/// keeps its flat fan without being tried beaded (bounding the test of
+/// [`Assembly::flatten_crossing_folds`]: pairs of its triangles).
+const MAX_BEADED_FOLD: usize = 16;
 
 /// The vertex layout of the rows and the caps the whole solid needs.
 pub(crate) struct Assembly<'a> {
@@ -29,9 +29,13 @@ pub(crate) struct Assembly<'a> {
     pub apex_centre: Option<u32>,
     /// The centre of the inner cap (with a cavity) or of the lip's cap.
     pub end_centre: u32,
-    /// The first of the lip's ridge vertices (one per column), when the
-    /// lip is a band folded along a ridge (see `lip`).
-    pub lip_ridge: Option<u32>,
+    /// The first of the lip's bead vertices ([`lip::BEAD_POINTS`] per
+    /// column, column by column), when the lip is a band from an outer to
+    /// an inner loop (see `lip`).
+    pub lip_bead: Option<u32>,
+    /// Per lip column: folded onto a corner of the inner loop in a fold
+    /// kept flat ([`Assembly::flatten_crossing_folds`]); empty for none.
+    pub flat_folds: Vec<bool>,
 }
 
 /// Rows `first..=last` of the solid, and the centre vertices of the caps
@@ -79,11 +83,15 @@ impl Assembly<'_> {
         loops
     }
 
-    /// The ridge of the lip's band, one point per column (see `lip`), from
-    /// the last two rows of both walls (`wall_mm` the wall's thickness);
-    /// `None` without a cavity at the lip
-    /// or without an inner row before it.
-    pub fn lip_ridge_points(&self, positions: &[DVec3], wall_mm: f64) -> Option<Vec<DVec3>> {
+    /// The bead of the lip's band, [`lip::BEAD_POINTS`] points per column
+    /// from the outer loop to the inner one (see `lip`), from the last two
+    /// rows of both walls (`wall_mm` the wall's thickness); `None` without
+    /// a cavity at the lip or without an inner row before it.
+    pub fn lip_bead_points(
+        &self,
+        positions: &[DVec3],
+        wall_mm: f64,
+    ) -> Option<Vec<[DVec3; lip::BEAD_POINTS]>> {
         let last = self.nt;
         if last == 0 || !self.has_inner(last - 1) {
             return None;
@@ -102,49 +110,141 @@ impl Assembly<'_> {
                     rim_outer
                 };
                 let (o, i) = (p(self.outer(last, j)), p(self.inner(last, j)));
-                if self.folded_at_lip(j) {
-                    return i;
-                }
-                lip::ridge_point(
+                let cut = if self.shares_inner_rim(j) {
+                    lip::LipCut::Sheared
+                } else if self.shares_inner_rim(j + 1) || self.shares_inner_rim(j + m - 1) {
+                    lip::LipCut::Between
+                } else {
+                    lip::LipCut::Square
+                };
+                lip::bead_points(
                     o,
                     p(self.outer(last - 1, j)) - o,
                     i,
                     p(self.inner(last - 1, j)) - i,
                     rim,
                     wall_mm,
+                    cut,
                 )
             })
             .collect();
         Some(points)
     }
 
-    /// Column `j` of the lip's inner loop is folded onto a corner shared
-    /// with more than [`MAX_RIDGED_FOLD`] columns: a fan. Such columns keep
-    /// their flat fan to that corner: their ridge is the corner vertex
-    /// itself, so the fan's triangles still all meet in it (a fan from a
-    /// corner round an outer loop that is not star-shaped from it overlaps
-    /// itself, coplanar, where split: lyria's last piece crossed itself in
-    /// 17 pairs). A corner shared by two columns only (the ends of
-    /// nautilus's and argonauta's chord) is no fan, and gets its ridge: flat,
-    /// its rim on the outer wall kept an edge of about 83°, 0.27 mm thin
-    /// whatever the wall.
+    /// Column `j` of the lip's inner loop is in a fold kept flat: its bead
+    /// is the corner vertex itself, so the fold's triangles are a flat fan
+    /// that all meet in it.
     fn folded_at_lip(&self, j: u32) -> bool {
-        let (last, m) = (self.nt, self.m);
-        let corner = self.inner(last, j);
-        if corner != self.inner(last, j + 1) && corner != self.inner(last, j + m - 1) {
-            return false;
-        }
-        let sharing = (0..m).filter(|&k| self.inner(last, k) == corner).count();
-        sharing > MAX_RIDGED_FOLD
+        self.flat_folds.get(j as usize).copied().unwrap_or(false)
     }
 
-    /// The lip's ridge vertex of column `j` (`base` the first ridge vertex).
-    fn ridge(&self, base: u32, j: u32) -> u32 {
+    /// Keeps flat every fold of the lip (columns sharing one corner of the
+    /// inner loop) whose beaded band, with its neighbours', would cross
+    /// itself, and every fold of more than [`MAX_BEADED_FOLD`] columns.
+    /// `positions` hold the bead's points. A fold's beads all meet at its
+    /// corner; a fan round an outer loop that is not star-shaped from the
+    /// corner (lyria's folds of four, turritella's of three) folds over
+    /// itself there, and its piece could not be fused (lyria: 17 crossing
+    /// pairs). Flat, a fold's rim on the outer wall keeps an edge (the ends
+    /// of nautilus's chord: about 83°, 0.27 mm thin at every wall from
+    /// 3.3 mm); beaded where it does not cross, it passes.
+    pub fn flatten_crossing_folds(&mut self, positions: &[DVec3]) {
+        let m = self.m as usize;
+        self.flat_folds = vec![false; m];
+        let Some(base) = self.lip_bead else {
+            return;
+        };
+        let corner = |j: usize| self.inner(self.nt, j as u32);
+        // Folds: the longest runs of columns with one corner, round the
+        // loop (a run may wrap past column 0).
+        let Some(start) = (0..m).find(|&j| corner(j) != corner((j + m - 1) % m)) else {
+            return; // every column on one corner: no lip to bead
+        };
+        let mut folds: Vec<(usize, usize)> = Vec::new();
+        let mut j = 0;
+        while j < m {
+            let first = (start + j) % m;
+            let mut len = 1;
+            while len < m && corner((first + len) % m) == corner(first) {
+                len += 1;
+            }
+            if len >= 2 {
+                folds.push((first, len));
+            }
+            j += len;
+        }
+        let mut flat = vec![false; m];
+        for (first, len) in folds {
+            let crosses = len > MAX_BEADED_FOLD || {
+                // The band's quads from the column before the fold to the
+                // one after it.
+                let mut tris = Vec::new();
+                for c in 0..=len {
+                    let j = ((first + m - 1 + c) % m) as u32;
+                    self.lip_band_between(positions, base, j, &mut tris);
+                }
+                let p = |v: u32| positions[v as usize];
+                tris.retain(|t| {
+                    (p(t[1]) - p(t[0]))
+                        .cross(p(t[2]) - p(t[0]))
+                        .length_squared()
+                        > 0.0
+                });
+                (0..tris.len()).any(|a| {
+                    (a + 1..tris.len())
+                        .any(|b| intersect::mesh_triangles_intersect(positions, tris[a], tris[b]))
+                })
+            };
+            if crosses {
+                for c in 0..len {
+                    flat[(first + c) % m] = true;
+                }
+            }
+        }
+        self.flat_folds = flat;
+    }
+
+    /// Column `j` of the lip's inner loop is folded onto a corner it shares
+    /// with a neighbouring column.
+    fn shares_inner_rim(&self, j: u32) -> bool {
+        let (last, m) = (self.nt, self.m);
+        let corner = self.inner(last, j);
+        corner == self.inner(last, j + 1) || corner == self.inner(last, j + m - 1)
+    }
+
+    /// Point `k` across the lip's band of column `j`: the outer loop at
+    /// 0, the bead's points from 1 to [`lip::BEAD_POINTS`], the inner loop
+    /// after them (`base` the first bead vertex).
+    fn across_lip(&self, base: u32, j: u32, k: usize) -> u32 {
         let j = j % self.m;
-        if self.folded_at_lip(j) {
+        if k == 0 {
+            self.outer(self.nt, j)
+        } else if k > lip::BEAD_POINTS || self.folded_at_lip(j) {
             self.inner(self.nt, j)
         } else {
-            base + j
+            base + j * lip::BEAD_POINTS as u32 + (k - 1) as u32
+        }
+    }
+
+    /// The lip band's triangles between columns `j` and `j + 1` (`base`
+    /// the first bead vertex), each quad split along its shorter diagonal
+    /// as the walls' are (split one way only, the quads skewed where a
+    /// fold's beads meet its corner creased at 55°).
+    fn lip_band_between(&self, positions: &[DVec3], base: u32, j: u32, out: &mut Vec<[u32; 3]>) {
+        let p = |k: u32| positions[k as usize];
+        for k in 0..=lip::BEAD_POINTS {
+            let (a0, a1) = (self.across_lip(base, j, k), self.across_lip(base, j + 1, k));
+            let (c0, c1) = (
+                self.across_lip(base, j, k + 1),
+                self.across_lip(base, j + 1, k + 1),
+            );
+            if p(a0).distance_squared(p(c1)) <= p(a1).distance_squared(p(c0)) {
+                push(out, [a0, a1, c1]);
+                push(out, [a0, c1, c0]);
+            } else {
+                push(out, [a0, a1, c0]);
+                push(out, [a1, c1, c0]);
+            }
         }
     }
 
@@ -238,16 +338,10 @@ impl Assembly<'_> {
             }
         }
         // The end: the lip (or its cap), or the cut's section facing on.
-        let ridge = self.lip_ridge.filter(|_| last == self.nt);
-        if let Some(r) = ridge {
+        let bead = self.lip_bead.filter(|_| last == self.nt);
+        if let Some(b) = bead {
             for j in 0..m {
-                let (o0, o1) = (self.outer(last, j), self.outer(last, j + 1));
-                let (n0, n1) = (self.inner(last, j), self.inner(last, j + 1));
-                let (r0, r1) = (self.ridge(r, j), self.ridge(r, j + 1));
-                push(&mut ends, [o0, o1, r1]);
-                push(&mut ends, [o0, r1, r0]);
-                push(&mut ends, [r0, r1, n1]);
-                push(&mut ends, [r0, n1, n0]);
+                self.lip_band_between(positions, b, j, &mut ends);
             }
         } else if self.has_inner(last) {
             for j in 0..m {

@@ -171,7 +171,7 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
         for (k, v) in params.iter().enumerate() {
             rows.entry(v.theta.to_bits()).or_default().push(k);
         }
-        let (mut checked, mut ridge) = (0, 0);
+        let (mut checked, mut bead) = (0, 0);
         for (theta_bits, members) in rows {
             let sec = solid.body.section(f64::from_bits(theta_bits));
             for k in members {
@@ -184,10 +184,10 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                     Sheet::ApexCap | Sheet::LipCap => solid.body.cap_centre(v.theta, false),
                     Sheet::InnerCap => solid.body.cap_centre(v.theta, true),
                     Sheet::Cut | Sheet::Derived => continue,
-                    // The lip's ridge stands in front of the lip's section
+                    // The lip's bead stands in front of the lip's section
                     // by design (tests/geometry/lip.rs).
-                    Sheet::LipRidge => {
-                        ridge += 1;
+                    Sheet::LipBead => {
+                        bead += 1;
                         continue;
                     }
                 };
@@ -199,8 +199,11 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                 checked += 1;
             }
         }
-        assert_eq!(checked + ridge, params.len(), "{name}");
-        assert!(ridge <= solid.loop_len, "{name}: {ridge} ridge vertices");
+        assert_eq!(checked + bead, params.len(), "{name}");
+        assert!(
+            bead <= shellprint::mesh::LIP_BEAD_POINTS * solid.loop_len,
+            "{name}: {bead} bead vertices"
+        );
     }
 }
 

@@ -1,9 +1,18 @@
-//! The lip has no acute edge: along every edge of the lip's band — where it
-//! meets the outer wall, the inner wall, and its own ridge — the solid's
-//! angle is at least a right angle, on the mesh `generate` writes.
+//! The lip is a round bead: along every edge of the lip's band — where it
+//! meets the outer wall, the inner wall, and between the bead's own points
+//! — the solid's angle is obtuse, and where the bead meets the walls they
+//! run on into it nearly flat, on the mesh `generate` writes.
 
 use shellprint::mesh::{Mesh, Sheet};
 use std::collections::HashMap;
+
+/// The least angle where the bead meets a wall, and between the bead's own
+/// points along the lip (degrees). Measured: rims 135.5° (turritella's
+/// oblique columellar lip; a lip folded once along a ridge had 88.7°) and
+/// 176.5° (nautilus), bead edges 123.9° and 98.2° (nautilus, where a fold's
+/// beads meet its shared corner).
+const RIM_AT_LEAST: f64 = 130.0;
+const BEAD_AT_LEAST: f64 = 95.0;
 
 /// The solid's interior angle along the edge `a`–`b` shared by two outward
 /// triangles (degrees): 180° less the angle between their normals at a
@@ -29,12 +38,12 @@ fn interior_angle(mesh: &Mesh, t1: usize, t2: usize, a: u32, b: u32) -> f64 {
     }
 }
 
-/// The least angles (rim, ridge) along the edges of the lip's band of
+/// The least angles (rim, bead) along the edges of the lip's band of
 /// `preset` made for `profile`, and how many of each were measured. The
 /// band is the triangles whose corners all lie at the lip's θ (its two
-/// loops and the ridge), away from where the union cut it (a vertex it
-/// made): a rim is an edge of the band on a wall's triangle, a ridge an
-/// edge between two ridge vertices.
+/// loops and the bead), away from where the union cut it (a vertex it
+/// made): a rim is an edge of the band on a wall's triangle, a bead edge
+/// one between the bead's points of two columns (along the lip).
 fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize)) {
     let profile = shellprint::printer::load(profile).unwrap();
     let spec = shellprint::shell::presets::shell_preset(preset).unwrap();
@@ -52,7 +61,7 @@ fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize))
         )
     };
     let at_lip =
-        |v: u32| (sheet(v) == Sheet::LipRidge || wall(v)) && params[v as usize].theta == lip_theta;
+        |v: u32| (sheet(v) == Sheet::LipBead || wall(v)) && params[v as usize].theta == lip_theta;
     let band = |t: usize| mesh.triangles[t].iter().all(|&v| at_lip(v));
     let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
     for (t, tri) in mesh.triangles.iter().enumerate() {
@@ -61,13 +70,17 @@ fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize))
             edges.entry((a.min(b), a.max(b))).or_default().push(t);
         }
     }
-    let (mut rims, mut ridges) = (Vec::new(), Vec::new());
+    let (mut rims, mut beads) = (Vec::new(), Vec::new());
     for (&(a, b), ts) in &edges {
         let [t1, t2] = ts[..] else { continue };
         let (in1, in2) = (band(t1), band(t2));
         if in1 && in2 {
-            if sheet(a) == Sheet::LipRidge && sheet(b) == Sheet::LipRidge {
-                ridges.push(interior_angle(mesh, t1, t2, a, b));
+            // Along the lip (two columns' points), not across it (one
+            // column's: there the angle is the aperture's own corner).
+            let (pa, pb) = (params[a as usize], params[b as usize]);
+            if pa.sheet == Sheet::LipBead && pb.sheet == Sheet::LipBead && pa.s != pb.s {
+                let angle = interior_angle(mesh, t1, t2, a, b);
+                beads.push(angle);
             }
         } else if (in1 ^ in2) && wall(a) && wall(b) {
             let (tb, tw) = if in1 { (t1, t2) } else { (t2, t1) };
@@ -77,35 +90,38 @@ fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize))
         }
     }
     let least = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-    ((least(&rims), rims.len()), (least(&ridges), ridges.len()))
+    ((least(&rims), rims.len()), (least(&beads), beads.len()))
 }
 
 /// Turritella for FDM: near the axis its walls cross the aperture's plane
 /// 20°–30° obliquely, where a flat lip met one wall at 60°–70° (the check
 /// measured a thin strip of 2.1 mm² there). Every edge between the lip's
-/// band and the walls, and the band's ridge, is at least square.
+/// band and the walls, and along the bead, is obtuse.
 #[test]
 fn no_edge_of_turritellas_lip_is_acute() {
-    let ((rim, rims), (ridge, ridges)) = least_lip_angles("turritella", "fdm-pla-0.4");
-    assert!(rims > 100 && ridges > 50, "{rims} {ridges}");
-    // Measured: least rim 88.7° (a flat band: about 68° at the columellar
-    // lip, from the check's normals), least ridge 91°. The wall's triangle
-    // next to a rim leans on one column's previous row or the other's, so a
-    // few degrees below the ridge's right angle are the mesh's, not the
-    // design's.
-    assert!(rim >= 85.0, "a rim of the lip at {rim:.2}°");
-    assert!(ridge >= 89.0, "the lip's ridge at {ridge:.2}°");
+    let ((rim, rims), (bead, beads)) = least_lip_angles("turritella", "fdm-pla-0.4");
+    println!("turritella: least rim {rim:.2}° of {rims}, least bead edge {bead:.2}° of {beads}");
+    assert!(rims > 100 && beads > 200, "{rims} {beads}");
+    assert!(rim >= RIM_AT_LEAST, "a rim of the lip at {rim:.2}°");
+    assert!(
+        bead >= BEAD_AT_LEAST,
+        "an edge of the lip's bead at {bead:.2}°"
+    );
 }
 
-/// Nautilus for sandstone: at both ends of its aperture's chord two lip
+/// Nautilus for sandstone: at both ends of its aperture's chord lip
 /// columns fold onto one corner of the inner loop; flat there, the band met
 /// the chord's wall at 81.8° (measured by this test with such pairs kept
 /// flat; the check found 0.27 mm there whatever the wall). Folded pairs
-/// get their ridge too.
+/// get their bead too.
 #[test]
 fn no_edge_of_nautiluss_lip_is_acute_at_the_chords_ends() {
-    let ((rim, rims), (ridge, ridges)) = least_lip_angles("nautilus", "sandstone-cjp");
-    assert!(rims > 100 && ridges > 50, "{rims} {ridges}");
-    assert!(rim >= 85.0, "a rim of the lip at {rim:.2}°");
-    assert!(ridge >= 89.0, "the lip's ridge at {ridge:.2}°");
+    let ((rim, rims), (bead, beads)) = least_lip_angles("nautilus", "sandstone-cjp");
+    println!("nautilus: least rim {rim:.2}° of {rims}, least bead edge {bead:.2}° of {beads}");
+    assert!(rims > 100 && beads > 200, "{rims} {beads}");
+    assert!(rim >= RIM_AT_LEAST, "a rim of the lip at {rim:.2}°");
+    assert!(
+        bead >= BEAD_AT_LEAST,
+        "an edge of the lip's bead at {bead:.2}°"
+    );
 }
