@@ -584,6 +584,10 @@ fn bad_input_exits_2_with_a_clear_message() {
     let b3 = std::fs::read(&cut3mf).unwrap();
     std::fs::write(&cut3mf, &b3[..b3.len() / 2]).unwrap();
     let missing = dir.path().join("missing.stl");
+    // A format shellprint writes but does not read (a PLY's header read as
+    // an STL's announced 1.7 billion triangles).
+    let ply = dir.path().join("shell.ply");
+    std::fs::write(&ply, b"ply\nformat binary_little_endian 1.0\nend_header\n").unwrap();
     let bad_profile = dir.path().join("bad.toml");
     std::fs::write(
         &bad_profile,
@@ -600,6 +604,10 @@ fn bad_input_exits_2_with_a_clear_message() {
         (vec![garbage3mf.display().to_string()], "garbage.3mf"),
         (vec![cut3mf.display().to_string()], "cut.3mf"),
         (vec![missing.display().to_string()], "missing.stl"),
+        (
+            vec![ply.display().to_string()],
+            "shell.ply: a .ply file is not read here",
+        ),
         (
             vec![
                 good.display().to_string(),
@@ -751,19 +759,12 @@ fn with_a_profile_thin_walls_are_thickened_by_default() {
     // refuses the shell.
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("nautilus.stl");
-    let base = [
-        "--preset",
-        "nautilus",
-        "--tolerance",
-        "0.04",
-        "--profile",
-        "sandstone-cjp",
-    ];
+    let base = ["--preset", "nautilus", "--profile", "sandstone-cjp"];
     let out = generate_to(&base, &stl);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(
-        text.contains("--fix: wall thickened from 3.08 mm to "),
+        text.contains("--fix: wall thickened from 3.02 mm to "),
         "{text}"
     );
     // The written file passes on its own, measured by rays on the mesh.
@@ -775,7 +776,7 @@ fn with_a_profile_thin_walls_are_thickened_by_default() {
     let out = generate_to(&[&base[..], &["--no-fix"]].concat(), &kept);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(1), "{text}");
-    assert!(text.contains("(80 mm, wall 3.080 mm)"), "{text}");
+    assert!(text.contains("(80 mm, wall 3.020 mm)"), "{text}");
     assert!(text.contains("not written"), "{text}");
     assert!(!kept.exists());
 }
@@ -847,15 +848,27 @@ fn generated_solid_is_checked_with_its_analytic_normals() {
     assert_eq!(r.thickness.normals, "analytic");
     assert!(r.watertight.ok, "{:?}", r.watertight.findings.first());
     // The wall is built at the spec's thickness along the exact normal: the
-    // thinnest places measure it (the solid apex, where the wall does not
-    // fit, measures more; how many vertices lie there depends on the rows).
+    // thinnest places measure it, but for the uncut apex (no profile cut
+    // it here), a tip a few hundredths of a millimetre across under its
+    // dome: the one region thinner than the profile's minimum, there.
     let t = spec.wall.thickness_mm;
     assert!(
-        (r.thickness.p5_mm.unwrap() - t).abs() < 0.01 * t && r.thickness.min_mm.unwrap() > 0.99 * t,
+        (r.thickness.p5_mm.unwrap() - t).abs() < 0.01 * t,
         "{:?}",
         r.thickness
     );
-    assert!(r.pass, "{}", r.summary());
+    let params = solid.mesh.attributes.params.as_ref().unwrap();
+    let tip = (0..params.len())
+        .find(|&v| params[v].sheet == shellprint::mesh::Sheet::ApexCap)
+        .map(|v| solid.mesh.positions[v])
+        .unwrap();
+    for region in &r.thickness.regions {
+        let at = DVec3::from_array(region.centroid_mm);
+        assert!(
+            at.distance(tip) < 0.05,
+            "{region:?} is not at the tip {tip}"
+        );
+    }
 }
 
 #[test]
@@ -927,12 +940,13 @@ fn spec_file_and_a_users_own_profile_file() {
 
 #[test]
 fn check_of_a_preset_agrees_with_generate_for_the_profile() {
-    // `generate --preset raup --profile fdm-pla-0.4` writes a passing shell
+    // `generate --preset raup --profile hp-mjf-color` writes a passing shell
     // (tests below); checking the preset for that profile judges the same
-    // shell, so it passes too, and with --keep-apex it fails at the tip.
+    // shell, so it passes too, and with --keep-apex it fails at the tip
+    // (0.82 mm across, under hp-mjf-color's 1 mm).
     let run = |extra: &[&str]| {
         bin()
-            .args(["check", "--preset", "raup", "--profile", "fdm-pla-0.4"])
+            .args(["check", "--preset", "raup", "--profile", "hp-mjf-color"])
             .args(extra)
             .output()
             .unwrap()
@@ -948,7 +962,7 @@ fn check_of_a_preset_agrees_with_generate_for_the_profile() {
     let out = run(&["--keep-apex"]);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(1), "{text}");
-    assert!(text.contains("walls thinner than 0.80 mm"), "{text}");
+    assert!(text.contains("walls thinner than 1.00 mm"), "{text}");
 }
 
 #[test]
@@ -1064,19 +1078,20 @@ fn send_takes_a_builtin_profile_by_name() {
 
 #[test]
 fn generate_with_a_profile_makes_raup_printable_and_the_written_file_passes() {
-    // Raup's spire ends in a tip far finer than any process prints; with a
-    // profile, generate cuts it and the file passes the check read back
-    // from disk (normals from the mesh, not the analytic ones).
+    // Raup's spire ends in a tip finer than hp-mjf-color prints (0.82 mm
+    // across); with a profile, generate cuts it and the file passes the
+    // check read back from disk (normals from the mesh, not the analytic
+    // ones).
     let dir = tempfile::tempdir().unwrap();
     let stl = dir.path().join("raup.stl");
-    let raup = ["--preset", "raup", "--profile", "fdm-pla-0.4"];
+    let raup = ["--preset", "raup", "--profile", "hp-mjf-color"];
     let out = generate_to(&raup, &stl);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(text.contains("apex cut at turn"), "{text}");
-    let (code, v) = check_file_json("fdm-pla-0.4", &stl);
+    let (code, v) = check_file_json("hp-mjf-color", &stl);
     assert_eq!(code, Some(0), "{v}");
-    assert!(v["thickness"]["min_mm"].as_f64().unwrap() >= 0.8, "{v}");
+    assert!(v["thickness"]["min_mm"].as_f64().unwrap() >= 1.0, "{v}");
 
     // --keep-apex keeps the tip, and the check refuses it.
     let kept = dir.path().join("kept.stl");

@@ -27,6 +27,7 @@ pub fn pattern_coords(pattern: &SurfacePattern, p: VertexParam) -> (f64, f64) {
         | Sheet::Inner
         | Sheet::InnerJoint
         | Sheet::ApexCap
+        | Sheet::ApexDome
         | Sheet::InnerCap
         | Sheet::LipCap
         | Sheet::LipBead

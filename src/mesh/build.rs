@@ -8,6 +8,7 @@
 use crate::error::{Error, Result};
 use crate::mesh::bvh::Bvh;
 use crate::mesh::lip;
+use crate::mesh::lip::APEX_DOME_RINGS;
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
 use crate::mesh::whorls::{self, Fusion, fuse_whorls, may_reach_into_itself};
@@ -250,6 +251,29 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         Some(i0) => centre(grid.theta[i0], true, Sheet::InnerCap),
         None => centre(t1, false, Sheet::LipCap),
     };
+    let apex_dome = apex_centre.map(|c| {
+        let base = vertices.len() as u32;
+        let tip = vertices.positions[c as usize];
+        let foot = body.loop_centroid(t0);
+        for r in 0..APEX_DOME_RINGS {
+            // A quarter round from the first loop (leaving it towards the
+            // tip, as the wall does) to the tip.
+            let a = std::f64::consts::FRAC_PI_2 * (r + 1) as f64 / (APEX_DOME_RINGS + 1) as f64;
+            for j in 0..m {
+                let rim = vertices.positions[j];
+                let param = vertices.params[j];
+                vertices.push(&RowVertex {
+                    p: foot + (rim - foot) * a.cos() + (tip - foot) * a.sin(),
+                    n: DVec3::ZERO,
+                    param: VertexParam {
+                        sheet: Sheet::ApexDome,
+                        ..param
+                    },
+                });
+            }
+        }
+        base
+    });
 
     let mut assembly = Assembly {
         m: m as u32,
@@ -259,6 +283,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         inner_base,
         inner_collapse: &inner_collapse,
         apex_centre,
+        apex_dome,
         end_centre,
         lip_bead: None,
         flat_folds: Vec::new(),
@@ -298,15 +323,18 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     if body.sigma() < 0.0 {
         mesh.flip();
     }
-    // The caps' centres and the lip's bead (those of folded columns are
-    // unused) get the area-weighted normal of their triangles.
+    // The caps' centres, the apex's dome and the lip's bead (those of
+    // folded columns are unused) get the area-weighted normal of their
+    // triangles.
     let bead = assembly
         .lip_bead
         .map_or(0..0, |b| b..b + (m * lip::BEAD_POINTS) as u32);
+    let dome = apex_dome.map_or(0..0, |d| d..d + (m * APEX_DOME_RINGS) as u32);
     let made: Vec<u32> = [apex_centre, Some(end_centre)]
         .into_iter()
         .flatten()
         .chain(bead)
+        .chain(dome)
         .collect();
     area_weighted_normals(&mesh, &mut normals, &made);
     mesh.attributes.normals = Some(normals);

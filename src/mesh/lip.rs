@@ -34,6 +34,9 @@ const BEAD_ANGLES_DEG: [f64; 5] = [4.0, 45.0, 90.0, 135.0, 176.0];
 /// Points across the bead between the two rims (the rims themselves are
 /// the walls' last loops).
 pub const BEAD_POINTS: usize = BEAD_ANGLES_DEG.len();
+/// Rings of the apex cap's dome between the first loop and the cap's
+/// centre: the lip's bead at the solid's other end (`mesh::build`).
+pub const APEX_DOME_RINGS: usize = 2;
 /// Bands up to this many walls wide (square to the walls) get the whole
 /// bead; from there it fades to a flat band at [`FLAT_WIDTH_WALLS`].
 const FULL_WIDTH_WALLS: f64 = 1.5;

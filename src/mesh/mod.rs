@@ -8,7 +8,7 @@ pub mod fuse;
 pub mod intersect;
 pub mod io;
 mod lip;
-pub use lip::BEAD_POINTS as LIP_BEAD_POINTS;
+pub use lip::{APEX_DOME_RINGS, BEAD_POINTS as LIP_BEAD_POINTS};
 mod pieces;
 mod strips;
 pub mod tessellate;
@@ -46,6 +46,9 @@ pub enum Sheet {
     /// The centre of the cap closing the outer wall at the apex: (s, θ) of
     /// the cap's row (s the middle of the aperture's range).
     ApexCap,
+    /// A ring of the apex cap's dome, between the first loop and the cap's
+    /// centre: (s of its column, θ of the apex).
+    ApexDome,
     /// The centre of the cap closing the cavity where it starts.
     InnerCap,
     /// The centre of the cap closing the lip of a shell with no cavity.

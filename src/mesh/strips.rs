@@ -27,6 +27,10 @@ pub(crate) struct Assembly<'a> {
     /// column.
     pub inner_collapse: &'a [Vec<(u32, u32)>],
     pub apex_centre: Option<u32>,
+    /// The first of the apex dome's rings ([`lip::APEX_DOME_RINGS`] loops of
+    /// `m` vertices, from the first loop towards the cap's centre), when
+    /// the apex is capped.
+    pub apex_dome: Option<u32>,
     /// The centre of the inner cap (with a cavity) or of the lip's cap.
     pub end_centre: u32,
     /// The first of the lip's bead vertices ([`lip::BEAD_POINTS`] per
@@ -319,11 +323,22 @@ impl Assembly<'_> {
                 push(&mut ends, [o0, n0, n1]);
             }
         } else if let Some(c) = start_fan {
-            for j in 0..m {
-                push(
-                    &mut ends,
-                    [c, self.outer(first, j + 1), self.outer(first, j)],
-                );
+            // The apex's dome: strips from the first loop ring by ring,
+            // then the fan to the centre.
+            let mut from: Vec<u32> = (0..m).map(|j| self.outer(first, j)).collect();
+            if let (0, Some(dome)) = (first, self.apex_dome) {
+                for r in 0..lip::APEX_DOME_RINGS as u32 {
+                    let ring: Vec<u32> = (0..m).map(|j| dome + r * m + j).collect();
+                    for j in 0..m as usize {
+                        let k = (j + 1) % m as usize;
+                        push(&mut ends, [ring[j], from[k], from[j]]);
+                        push(&mut ends, [ring[j], ring[k], from[k]]);
+                    }
+                    from = ring;
+                }
+            }
+            for j in 0..m as usize {
+                push(&mut ends, [c, from[(j + 1) % m as usize], from[j]]);
             }
         }
         // The inner cap where the cavity starts, unless a cut's band at

@@ -185,8 +185,9 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                     Sheet::InnerCap => solid.body.cap_centre(v.theta, true),
                     Sheet::Cut | Sheet::Derived => continue,
                     // The lip's bead stands in front of the lip's section
-                    // by design (tests/geometry/lip.rs).
-                    Sheet::LipBead => {
+                    // by design (tests/geometry/lip.rs), the apex's dome
+                    // over the first loop.
+                    Sheet::LipBead | Sheet::ApexDome => {
                         bead += 1;
                         continue;
                     }
@@ -201,7 +202,8 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
         }
         assert_eq!(checked + bead, params.len(), "{name}");
         assert!(
-            bead <= shellprint::mesh::LIP_BEAD_POINTS * solid.loop_len,
+            bead <= (shellprint::mesh::LIP_BEAD_POINTS + shellprint::mesh::APEX_DOME_RINGS)
+                * solid.loop_len,
             "{name}: {bead} bead vertices"
         );
     }

@@ -1,4 +1,4 @@
-//! The lip is a round bead: along every edge of the lip's band — where it
+//! The lip is a round bead, and the apex a dome: along every edge of the lip's band — where it
 //! meets the outer wall, the inner wall, and between the bead's own points
 //! — the solid's angle is obtuse, and where the bead meets the walls they
 //! run on into it nearly flat, on the mesh `generate` writes.
@@ -13,6 +13,8 @@ use std::collections::HashMap;
 /// beads meet its shared corner).
 const RIM_AT_LEAST: f64 = 130.0;
 const BEAD_AT_LEAST: f64 = 95.0;
+/// The least angle along the apex cap's edges (degrees).
+const APEX_AT_LEAST: f64 = 90.0;
 
 /// The solid's interior angle along the edge `a`–`b` shared by two outward
 /// triangles (degrees): 180° less the angle between their normals at a
@@ -36,6 +38,18 @@ fn interior_angle(mesh: &Mesh, t1: usize, t2: usize, a: u32, b: u32) -> f64 {
     } else {
         180.0 + between
     }
+}
+
+/// The triangles on each edge of `mesh` (vertex pair, low first).
+fn edge_triangles(mesh: &Mesh) -> HashMap<(u32, u32), Vec<usize>> {
+    let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            edges.entry((a.min(b), a.max(b))).or_default().push(t);
+        }
+    }
+    edges
 }
 
 /// The least angles (rim, bead) along the edges of the lip's band of
@@ -63,13 +77,7 @@ fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize))
     let at_lip =
         |v: u32| (sheet(v) == Sheet::LipBead || wall(v)) && params[v as usize].theta == lip_theta;
     let band = |t: usize| mesh.triangles[t].iter().all(|&v| at_lip(v));
-    let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            edges.entry((a.min(b), a.max(b))).or_default().push(t);
-        }
-    }
+    let edges = edge_triangles(mesh);
     let (mut rims, mut beads) = (Vec::new(), Vec::new());
     for (&(a, b), ts) in &edges {
         let [t1, t2] = ts[..] else { continue };
@@ -93,20 +101,26 @@ fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize))
     ((least(&rims), rims.len()), (least(&beads), beads.len()))
 }
 
-/// Turritella for FDM: near the axis its walls cross the aperture's plane
-/// 20°–30° obliquely, where a flat lip met one wall at 60°–70° (the check
-/// measured a thin strip of 2.1 mm² there). Every edge between the lip's
-/// band and the walls, and along the bead, is obtuse.
-#[test]
-fn no_edge_of_turritellas_lip_is_acute() {
-    let ((rim, rims), (bead, beads)) = least_lip_angles("turritella", "fdm-pla-0.4");
-    println!("turritella: least rim {rim:.2}° of {rims}, least bead edge {bead:.2}° of {beads}");
+/// The lip of `preset` for `profile` has obtuse rims and bead edges (at
+/// least [`RIM_AT_LEAST`] and [`BEAD_AT_LEAST`]), over enough of each.
+fn assert_round_lip(preset: &str, profile: &str) {
+    let ((rim, rims), (bead, beads)) = least_lip_angles(preset, profile);
+    println!("{preset}: least rim {rim:.2}° of {rims}, least bead edge {bead:.2}° of {beads}");
     assert!(rims > 100 && beads > 200, "{rims} {beads}");
     assert!(rim >= RIM_AT_LEAST, "a rim of the lip at {rim:.2}°");
     assert!(
         bead >= BEAD_AT_LEAST,
         "an edge of the lip's bead at {bead:.2}°"
     );
+}
+
+/// Turritella for FDM: near the axis its walls cross the aperture's plane
+/// 20°–30° obliquely, where a flat lip met one wall at 60°–70° (the check
+/// measured a thin strip of 2.1 mm² there). Every edge between the lip's
+/// band and the walls, and along the bead, is obtuse.
+#[test]
+fn no_edge_of_turritellas_lip_is_acute() {
+    assert_round_lip("turritella", "fdm-pla-0.4");
 }
 
 /// Nautilus for sandstone: at both ends of its aperture's chord lip
@@ -116,12 +130,51 @@ fn no_edge_of_turritellas_lip_is_acute() {
 /// get their bead too.
 #[test]
 fn no_edge_of_nautiluss_lip_is_acute_at_the_chords_ends() {
-    let ((rim, rims), (bead, beads)) = least_lip_angles("nautilus", "sandstone-cjp");
-    println!("nautilus: least rim {rim:.2}° of {rims}, least bead edge {bead:.2}° of {beads}");
-    assert!(rims > 100 && beads > 200, "{rims} {beads}");
-    assert!(rim >= RIM_AT_LEAST, "a rim of the lip at {rim:.2}°");
+    assert_round_lip("nautilus", "sandstone-cjp");
+}
+
+/// The least angle along the edges of the apex cap of `preset` made for
+/// `profile`: where its dome meets the wall (its first loop), between the
+/// dome's rings and at its centre, and how many edges were measured. The
+/// cap is the triangles with a corner on the dome or at its centre; the
+/// first loop is the outer wall's at the apex's θ.
+fn least_apex_angle(preset: &str, profile: &str) -> (f64, usize) {
+    let profile = shellprint::printer::load(profile).unwrap();
+    let spec = shellprint::shell::presets::shell_preset(preset).unwrap();
+    let (spec, _) =
+        shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
+    let solid = shellprint::prepare::build(&spec).unwrap();
+    let mesh = &solid.mesh;
+    let params = mesh.attributes.params.as_ref().unwrap();
+    let cap = |v: u32| matches!(params[v as usize].sheet, Sheet::ApexDome | Sheet::ApexCap);
+    let on_cap = |t: usize| mesh.triangles[t].iter().any(|&v| cap(v));
+    let edges = edge_triangles(mesh);
+    let angles: Vec<f64> = edges
+        .iter()
+        .filter_map(|(&(a, b), ts)| {
+            let [t1, t2] = ts[..] else { return None };
+            (on_cap(t1) || on_cap(t2)).then(|| interior_angle(mesh, t1, t2, a, b))
+        })
+        .collect();
+    (
+        angles.iter().copied().fold(f64::INFINITY, f64::min),
+        angles.len(),
+    )
+}
+
+/// Turritella's uncut apex for FDM, capped over its first loop: a flat cap
+/// met the wall at an acute edge (0.14 mm² at 0.01 mm), a low cone at
+/// about 96°, where the cone's large triangles outweighed the wall's tiny
+/// first rows in the vertex's normal and the written file's check read
+/// 0.09 mm. The dome leaves the wall towards the tip, as the wall runs:
+/// every edge of the cap is obtuse, the rim nearly flat.
+#[test]
+fn the_apex_cap_is_a_dome_with_no_sharp_edge() {
+    let (least, edges) = least_apex_angle("turritella", "fdm-pla-0.4");
+    println!("turritella's apex: least angle {least:.2}° of {edges} edges");
+    assert!(edges > 200, "{edges}");
     assert!(
-        bead >= BEAD_AT_LEAST,
-        "an edge of the lip's bead at {bead:.2}°"
+        least >= APEX_AT_LEAST,
+        "an edge of the apex cap at {least:.2}°"
     );
 }

@@ -11,6 +11,8 @@ mod proptest_seed;
 mod relief;
 mod volume;
 
+use glam::DVec3;
+use shellprint::mesh::Sheet;
 use shellprint::mesh::build::{Solid, build_solid};
 use shellprint::mesh::tessellate::TessellationOptions;
 use shellprint::shell::presets::{shell_preset, shell_preset_names};
@@ -67,6 +69,84 @@ pub fn assert_closed_sphere(name: &str, solid: &Solid) {
     assert_eq!(solid.normals().len(), solid.mesh.positions.len(), "{name}");
     let v = solid.mesh.signed_volume();
     assert!(v > 0.0, "{name}: volume {v}");
+}
+
+/// What the mesh adds beyond the two sections the solid ends at (the lip's
+/// bead, the apex's dome): (volume, allowance). Where an end's wall loops
+/// lie in a plane (within a micrometre), the volume between the triangles
+/// whose corners all lie on that end (its loops, or the bead or the cap
+/// made over them) and the plane, by the divergence theorem from a point
+/// in the plane, where the plane adds nothing. Where it does not, no volume
+/// but an allowance: the most a bead can add, a cross-section of
+/// (π/8 + tan 60° / 2) walls² along the outer loop.
+fn added_beyond_the_end_sections(solid: &Solid) -> (f64, f64) {
+    let mesh = &solid.mesh;
+    let params = mesh.attributes.params.as_ref().unwrap();
+    let (t0, t1) = solid.body.theta_range();
+    let wall = |v: usize| {
+        matches!(
+            params[v].sheet,
+            Sheet::Outer | Sheet::Inner | Sheet::OuterChord | Sheet::InnerChord | Sheet::InnerJoint
+        )
+    };
+    let at = |v: usize, theta: f64, made: &[Sheet]| {
+        made.contains(&params[v].sheet) || (wall(v) && params[v].theta == theta)
+    };
+    let (mut volume, mut allowance) = (0.0, 0.0);
+    for (theta, made) in [
+        (t1, &[Sheet::LipBead][..]),
+        (t0, &[Sheet::ApexDome, Sheet::ApexCap][..]),
+    ] {
+        let rim: Vec<DVec3> = (0..mesh.positions.len())
+            .filter(|&v| wall(v) && params[v].theta == theta)
+            .map(|v| mesh.positions[v])
+            .collect();
+        if rim.len() < 3 {
+            continue;
+        }
+        let tris: Vec<[DVec3; 3]> = mesh
+            .triangles
+            .iter()
+            .filter(|t| t.iter().all(|&v| at(v as usize, theta, made)))
+            .filter(|t| t.iter().any(|&v| made.contains(&params[v as usize].sheet)))
+            .map(|t| t.map(|v| mesh.positions[v as usize]))
+            .collect();
+        // The plane through the loop's point furthest from the first and
+        // the one furthest from the line between them.
+        // Both loops: the inner wall is the outer one's offset along its
+        // normal, off the section's plane by the wall's tilt (which the
+        // bead's straight run squares), and a cone from a point in the
+        // plane closes it ever less like the flat band (the limpets'
+        // apertures: thousands of mm³ off).
+        let origin = rim[0];
+        let far = |key: &dyn Fn(DVec3) -> f64| {
+            rim.iter()
+                .copied()
+                .max_by(|a, b| key(*a).total_cmp(&key(*b)))
+                .unwrap()
+        };
+        let p1 = far(&|p| p.distance(origin));
+        let line = (p1 - origin).normalize();
+        let p2 = far(&|p| (p - origin).cross(line).length());
+        let normal = (p1 - origin).cross(p2 - origin).normalize();
+        let planar = rim.iter().all(|p| (*p - origin).dot(normal).abs() < 1e-3);
+        if planar {
+            volume += tris
+                .iter()
+                .map(|[a, b, c]| (*a - origin).dot((*b - origin).cross(*c - origin)) / 6.0)
+                .sum::<f64>();
+        } else {
+            let outer_loop: f64 = tris
+                .iter()
+                .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+                .filter(|(a, b)| rim.contains(a) && rim.contains(b))
+                .map(|(a, b)| a.distance(b))
+                .sum();
+            let t = solid.thickness_mm();
+            allowance += (std::f64::consts::PI / 8.0 + 0.5 * 3f64.sqrt()) * t * t * outer_loop;
+        }
+    }
+    (volume, allowance)
 }
 
 /// Panels along θ for the outer wall: enough for the narrowest relief.
@@ -126,20 +206,23 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
         let panels = (arc_panels(spec), outer_theta_panels(spec, theta), 192);
         let expected =
             volume::solid_volume(&loops, theta, solid.cavity().map(|c| c.theta_start), panels);
-        let got = solid.mesh.signed_volume();
+        // The lip's bead and the apex's dome stand beyond the sections the
+        // integral ends at.
+        let (beyond, allowance) = added_beyond_the_end_sections(solid);
+        let got = solid.mesh.signed_volume() - beyond;
         // Every edge keeps within the chord tolerance of the surface, so the
         // mesh lies in a band of that width around it: the volumes differ by
         // at most tolerance × area (plus the integral's own 0.1%).
         let area = solid.mesh.area();
         let bound = solid.chord_tol_mm * area + 0.001 * expected;
         let line = format!(
-            "{name}: mesh volume {got:.1} mm³, integral {expected:.1} mm³ (off {:.1} mm³, {:.3}%; bound {bound:.1} mm³ at {:.3} mm)",
+            "{name}: mesh volume {got:.1} mm³ (less {beyond:.1} mm³ beyond the end sections; allowed {allowance:.1} more), integral {expected:.1} mm³ (off {:.1} mm³, {:.3}%; bound {bound:.1} mm³ at {:.3} mm)",
             (got - expected).abs(),
             100.0 * (got - expected).abs() / expected,
             solid.chord_tol_mm
         );
         eprintln!("{line}");
-        if (got - expected).abs() > bound {
+        if got - expected < -bound || got - expected > bound + allowance {
             failures.push(line);
         }
     }

@@ -17,8 +17,8 @@ fn parse_err(path: &Path, message: impl Into<String>) -> Error {
     }
 }
 
-/// Loads an `.stl` or `.3mf` file (by extension; an unknown extension is
-/// tried as STL).
+/// Loads an `.stl` or `.3mf` file (by extension; `.ply`, `.obj` and
+/// `.wrl` are refused, any other extension is tried as STL).
 pub fn load_mesh(path: &Path) -> Result<Mesh> {
     let ext = path
         .extension()
@@ -26,6 +26,14 @@ pub fn load_mesh(path: &Path) -> Result<Mesh> {
         .map(|e| e.to_ascii_lowercase());
     let mesh = match ext.as_deref() {
         Some("3mf") => read_3mf(path)?,
+        // Formats shellprint writes but does not read: read as STL they
+        // failed as a "truncated binary STL" header.
+        Some(other @ ("ply" | "obj" | "wrl")) => {
+            return Err(parse_err(
+                path,
+                format!("a .{other} file is not read here: give an .stl or a .3mf"),
+            ));
+        }
         _ => read_stl(path)?,
     };
     if mesh.triangles.is_empty() {
