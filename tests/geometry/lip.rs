@@ -40,6 +40,15 @@ fn interior_angle(mesh: &Mesh, t1: usize, t2: usize, a: u32, b: u32) -> f64 {
     }
 }
 
+/// The solid `generate --preset preset --profile profile` makes.
+fn made_for(preset: &str, profile: &str) -> shellprint::mesh::build::Solid {
+    let profile = shellprint::printer::load(profile).unwrap();
+    let spec = shellprint::shell::presets::shell_preset(preset).unwrap();
+    let (spec, _) =
+        shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
+    shellprint::prepare::build(&spec).unwrap()
+}
+
 /// The triangles on each edge of `mesh` (vertex pair, low first).
 fn edge_triangles(mesh: &Mesh) -> HashMap<(u32, u32), Vec<usize>> {
     let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
@@ -59,11 +68,7 @@ fn edge_triangles(mesh: &Mesh) -> HashMap<(u32, u32), Vec<usize>> {
 /// made): a rim is an edge of the band on a wall's triangle, a bead edge
 /// one between the bead's points of two columns (along the lip).
 fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize)) {
-    let profile = shellprint::printer::load(profile).unwrap();
-    let spec = shellprint::shell::presets::shell_preset(preset).unwrap();
-    let (spec, _) =
-        shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
-    let solid = shellprint::prepare::build(&spec).unwrap();
+    let solid = made_for(preset, profile);
     let mesh = &solid.mesh;
     let lip_theta = solid.body.theta_range().1;
     let params = mesh.attributes.params.as_ref().unwrap();
@@ -139,11 +144,7 @@ fn no_edge_of_nautiluss_lip_is_acute_at_the_chords_ends() {
 /// cap is the triangles with a corner on the dome or at its centre; the
 /// first loop is the outer wall's at the apex's θ.
 fn least_apex_angle(preset: &str, profile: &str) -> (f64, usize) {
-    let profile = shellprint::printer::load(profile).unwrap();
-    let spec = shellprint::shell::presets::shell_preset(preset).unwrap();
-    let (spec, _) =
-        shellprint::prepare::fit_to_profile(spec, &profile, Default::default()).unwrap();
-    let solid = shellprint::prepare::build(&spec).unwrap();
+    let solid = made_for(preset, profile);
     let mesh = &solid.mesh;
     let params = mesh.attributes.params.as_ref().unwrap();
     let cap = |v: u32| matches!(params[v as usize].sheet, Sheet::ApexDome | Sheet::ApexCap);
