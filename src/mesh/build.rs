@@ -7,8 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::mesh::bvh::Bvh;
-use crate::mesh::lip;
-use crate::mesh::lip::APEX_DOME_RINGS;
+use crate::mesh::lip::{self, APEX_DOME_RINGS};
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
 use crate::mesh::whorls::{self, Fusion, fuse_whorls, may_reach_into_itself};

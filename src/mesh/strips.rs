@@ -154,7 +154,6 @@ impl Assembly<'_> {
     /// 3.3 mm); beaded where it does not cross, it passes.
     pub fn flatten_crossing_folds(&mut self, positions: &[DVec3]) {
         let m = self.m as usize;
-        self.flat_folds = vec![false; m];
         let Some(base) = self.lip_bead else {
             return;
         };
@@ -235,20 +234,13 @@ impl Assembly<'_> {
     /// as the walls' are (split one way only, the quads skewed where a
     /// fold's beads meet its corner creased at 55°).
     fn lip_band_between(&self, positions: &[DVec3], base: u32, j: u32, out: &mut Vec<[u32; 3]>) {
-        let p = |k: u32| positions[k as usize];
         for k in 0..=lip::BEAD_POINTS {
             let (a0, a1) = (self.across_lip(base, j, k), self.across_lip(base, j + 1, k));
             let (c0, c1) = (
                 self.across_lip(base, j, k + 1),
                 self.across_lip(base, j + 1, k + 1),
             );
-            if p(a0).distance_squared(p(c1)) <= p(a1).distance_squared(p(c0)) {
-                push(out, [a0, a1, c1]);
-                push(out, [a0, c1, c0]);
-            } else {
-                push(out, [a0, a1, c0]);
-                push(out, [a1, c1, c0]);
-            }
+            split_quad(positions, [a0, a1, c1, c0], out);
         }
     }
 
@@ -274,19 +266,6 @@ impl Assembly<'_> {
     pub fn piece(&self, positions: &[DVec3], range: RowRange) -> Vec<[u32; 3]> {
         let m = self.m;
         let RowRange { first, last, .. } = range;
-        let shorter_ac = |a: u32, b: u32, c: u32, d: u32| {
-            let p = |k: u32| positions[k as usize];
-            p(a).distance_squared(p(c)) <= p(b).distance_squared(p(d))
-        };
-        let quad = |a: u32, b: u32, c: u32, d: u32, out: &mut Vec<[u32; 3]>| {
-            if shorter_ac(a, b, c, d) {
-                push(out, [a, b, c]);
-                push(out, [a, c, d]);
-            } else {
-                push(out, [a, b, d]);
-                push(out, [b, c, d]);
-            }
-        };
         let mut strips: Vec<Vec<[u32; 3]>> = (first..last)
             .into_par_iter()
             .map(|i| {
@@ -294,14 +273,14 @@ impl Assembly<'_> {
                 for j in 0..m {
                     let (a, b) = (self.outer(i, j), self.outer(i, j + 1));
                     let (c, d) = (self.outer(i + 1, j + 1), self.outer(i + 1, j));
-                    quad(a, b, c, d, &mut out);
+                    split_quad(positions, [a, b, c, d], &mut out);
                 }
                 if self.has_inner(i) {
                     for j in 0..m {
                         let (a, b) = (self.inner(i, j), self.inner(i, j + 1));
                         let (c, d) = (self.inner(i + 1, j + 1), self.inner(i + 1, j));
                         // Reversed: the inner wall faces the cavity.
-                        quad(a, d, c, b, &mut out);
+                        split_quad(positions, [a, d, c, b], &mut out);
                     }
                 }
                 out
@@ -384,6 +363,19 @@ impl Assembly<'_> {
             triangles.extend_from_slice(&s);
         }
         triangles
+    }
+}
+
+/// Splits the quad `a b c d` (in order round it) into two triangles along
+/// its shorter diagonal.
+fn split_quad(positions: &[DVec3], [a, b, c, d]: [u32; 4], out: &mut Vec<[u32; 3]>) {
+    let p = |k: u32| positions[k as usize];
+    if p(a).distance_squared(p(c)) <= p(b).distance_squared(p(d)) {
+        push(out, [a, b, c]);
+        push(out, [a, c, d]);
+    } else {
+        push(out, [a, b, d]);
+        push(out, [b, c, d]);
     }
 }
 
