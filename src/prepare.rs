@@ -50,6 +50,23 @@ pub fn fit_to_profile(
 ) -> Result<(ShellSpec, Vec<String>)> {
     let mut notes = Vec::new();
     let min_wall = profile.min_wall_mm;
+    if !spec.mesh.chord_tol_given
+        && let Some(tol) = profile.default_chord_tol_mm()
+    {
+        let layer = profile.layer_mm().unwrap_or_default();
+        let per = crate::printer::LAYER_PER_CHORD_TOL;
+        let (lo, hi) = crate::printer::PROFILE_CHORD_TOL_RANGE_MM;
+        let bounded = if tol == layer / per {
+            String::new()
+        } else {
+            format!(", kept within {lo}–{hi} mm")
+        };
+        notes.push(format!(
+            "chord tolerance {tol} mm: 1/{per} of {}'s {layer} mm layer{bounded} (--tolerance for another)",
+            profile.name,
+        ));
+        spec.mesh.chord_tol_mm = tol;
+    }
     // The mesh may lie up to one chord tolerance inside each wall surface:
     // a wall of exactly the minimum would measure a hair under it.
     let wall = min_wall + 2.0 * spec.mesh.chord_tol_mm;

@@ -471,6 +471,11 @@ pub struct Profile {
     pub process: Process,
     /// Thinnest wall the process prints reliably.
     pub min_wall_mm: f64,
+    /// The layer the process prints, in mm (an FDM profile's is its
+    /// `fdm.layer_height_mm`): the default chord tolerance of a shell made
+    /// for it is a fraction of this ([`Profile::default_chord_tol_mm`]).
+    #[serde(default)]
+    pub layer_mm: Option<f64>,
     /// Steepest unsupported overhang, measured from the vertical; `None` for
     /// processes whose powder bed supports the part.
     #[serde(default)]
@@ -539,7 +544,32 @@ pub fn parse(text: &str, file: &str) -> Result<Profile> {
     Ok(profile)
 }
 
+/// The default chord tolerance is the profile's layer over this: a printed
+/// wall is a staircase of layers up to a layer away from the true surface
+/// where it slopes, so facets a fifth of a layer deep are lost under it, and
+/// finer ones only make the file bigger.
+pub const LAYER_PER_CHORD_TOL: f64 = 5.0;
+/// Bounds of the tolerance a profile's layer gives.
+pub const PROFILE_CHORD_TOL_RANGE_MM: (f64, f64) = (0.002, 0.05);
+
 impl Profile {
+    /// The layer the process prints: `layer_mm`, or an FDM profile's layer
+    /// height.
+    pub fn layer_mm(&self) -> Option<f64> {
+        self.layer_mm
+            .or_else(|| self.fdm.as_ref().map(|f| f.layer_height_mm))
+    }
+
+    /// The chord tolerance a shell made for this profile gets unless the
+    /// spec or the command line gives one: its layer over
+    /// [`LAYER_PER_CHORD_TOL`], within [`PROFILE_CHORD_TOL_RANGE_MM`]; `None`
+    /// without a layer.
+    pub fn default_chord_tol_mm(&self) -> Option<f64> {
+        let (lo, hi) = PROFILE_CHORD_TOL_RANGE_MM;
+        self.layer_mm()
+            .map(|layer| (layer / LAYER_PER_CHORD_TOL).clamp(lo, hi))
+    }
+
     /// Overhang limit in radians from the vertical, if the process has one.
     pub fn overhang_max_rad(&self) -> Option<f64> {
         self.overhang_max_deg.map(f64::to_radians)
@@ -558,6 +588,9 @@ impl Profile {
             }
         };
         positive("min_wall_mm", self.min_wall_mm)?;
+        if let Some(layer) = self.layer_mm {
+            positive("layer_mm", layer)?;
+        }
         if let Some(mm) = &self.multi_material
             && !(2..=16).contains(&mm.filaments)
         {
@@ -666,6 +699,30 @@ impl Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_builtin_profile_has_a_layer_and_a_bounded_tolerance_from_it() {
+        for name in names() {
+            let p = load(name).unwrap();
+            let tol = p
+                .default_chord_tol_mm()
+                .unwrap_or_else(|| panic!("{name}: no layer"));
+            assert!((0.002..=0.05).contains(&tol), "{name}: {tol}");
+        }
+        // A profile's own layer; an FDM profile's layer height otherwise.
+        let text = |layer: &str| {
+            format!(
+                "name = \"x\"\nprocess = \"resin\"\nmin_wall_mm = 1\n{layer}[build_volume]\nx_mm = 1\ny_mm = 1\nz_mm = 1\n"
+            )
+        };
+        let coarse = parse(&text("layer_mm = 1.0\n"), "x").unwrap();
+        assert_eq!(coarse.default_chord_tol_mm(), Some(0.05));
+        let fine = parse(&text("layer_mm = 0.001\n"), "x").unwrap();
+        assert_eq!(fine.default_chord_tol_mm(), Some(0.002));
+        let none = parse(&text(""), "x").unwrap();
+        assert_eq!(none.default_chord_tol_mm(), None);
+        assert_eq!(load("fdm-pla-0.4").unwrap().layer_mm(), Some(0.2));
+    }
 
     #[test]
     fn every_builtin_profile_loads_with_its_own_name() {

@@ -595,7 +595,22 @@ fn bad_input_exits_2_with_a_clear_message() {
     )
     .unwrap();
 
+    let bad_layer = dir.path().join("bad_layer.toml");
+    std::fs::write(
+        &bad_layer,
+        "name = \"x\"\nprocess = \"resin\"\nmin_wall_mm = 1\nlayer_mm = -0.05\n[build_volume]\nx_mm = 100\ny_mm = 100\nz_mm = 100\n",
+    )
+    .unwrap();
+
     let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                good.display().to_string(),
+                "--profile".into(),
+                bad_layer.display().to_string(),
+            ],
+            "layer_mm: must be a positive number, got -0.05",
+        ),
         (
             vec![truncated.display().to_string()],
             "truncated binary STL",
@@ -764,7 +779,7 @@ fn with_a_profile_thin_walls_are_thickened_by_default() {
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(
-        text.contains("--fix: wall thickened from 3.02 mm to "),
+        text.contains("--fix: wall thickened from 3.04 mm to "),
         "{text}"
     );
     // The written file passes on its own, measured by rays on the mesh.
@@ -776,9 +791,76 @@ fn with_a_profile_thin_walls_are_thickened_by_default() {
     let out = generate_to(&[&base[..], &["--no-fix"]].concat(), &kept);
     let text = stdout_of(&out);
     assert_eq!(out.status.code(), Some(1), "{text}");
-    assert!(text.contains("(80 mm, wall 3.020 mm)"), "{text}");
+    assert!(text.contains("(80 mm, wall 3.040 mm)"), "{text}");
     assert!(text.contains("not written"), "{text}");
     assert!(!kept.exists());
+}
+
+#[test]
+fn the_default_chord_tolerance_follows_the_profiles_layer() {
+    // With a profile and no tolerance given, the mesh is drawn at a fifth of
+    // the profile's layer: the summary names it, the triangle count falls as
+    // the layer grows, and a tolerance the user gives (command line or spec)
+    // wins.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |profile: &str, extra: &[&str]| {
+        let stl = dir
+            .path()
+            .join(format!("patella-{profile}-{}.stl", extra.len()));
+        let out = generate_to(
+            &[
+                &["--preset", "patella", "--profile", profile, "--overwrite"],
+                extra,
+            ]
+            .concat(),
+            &stl,
+        );
+        let text = stdout_of(&out);
+        assert_eq!(out.status.code(), Some(0), "{text}");
+        let m = shellprint::mesh::io::read::load_mesh(&stl).unwrap();
+        (text, m.triangles.len())
+    };
+    // fdm-pla-0.4 prints 0.2 mm layers, hp-mjf-color 0.08, resin-msla 0.05.
+    let (fdm, fdm_tris) = run("fdm-pla-0.4", &[]);
+    let (mjf, mjf_tris) = run("hp-mjf-color", &[]);
+    let (resin, resin_tris) = run("resin-msla", &[]);
+    assert!(
+        fdm.contains("chord tolerance 0.04 mm: 1/5 of fdm-pla-0.4's 0.2 mm layer"),
+        "{fdm}"
+    );
+    assert!(mjf.contains("chord tolerance 0.016 mm"), "{mjf}");
+    assert!(resin.contains("chord tolerance 0.01 mm"), "{resin}");
+    // Triangles go about as 1/tolerance: 4x the tolerance, well under half.
+    assert!(
+        2 * fdm_tris < resin_tris,
+        "fdm {fdm_tris}, resin {resin_tris}"
+    );
+    assert!(
+        mjf_tris < resin_tris && fdm_tris < mjf_tris,
+        "{fdm_tris} {mjf_tris} {resin_tris}"
+    );
+    // Given on the command line, the tolerance is kept, and no note claims
+    // the profile chose it.
+    let (given, given_tris) = run("fdm-pla-0.4", &["--tolerance", "0.01"]);
+    assert!(!given.contains("mm layer (--tolerance"), "{given}");
+    assert!(given.contains("chord tolerance 0.01 mm"), "{given}");
+    assert!(given_tris > 2 * fdm_tris, "{given_tris} vs {fdm_tris}");
+    // Given in the spec, too.
+    let spec = dir.path().join("patella.toml");
+    let text = shellprint::shell::presets::shell_preset_text("patella").unwrap();
+    std::fs::write(&spec, format!("{text}\n[mesh]\nchord_tol_mm = 0.01\n")).unwrap();
+    let stl = dir.path().join("spec.stl");
+    let out = bin()
+        .arg("generate")
+        .arg(&spec)
+        .args(["--profile", "fdm-pla-0.4", "-o"])
+        .arg(&stl)
+        .output()
+        .unwrap();
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(!text.contains("mm layer (--tolerance"), "{text}");
+    assert!(text.contains("chord tolerance 0.01 mm"), "{text}");
 }
 
 #[test]

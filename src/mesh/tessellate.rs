@@ -61,6 +61,7 @@ impl TessellationOptions {
             chord_tol_mm,
             max_triangles,
             coarsen,
+            chord_tol_given: _,
         } = spec.mesh;
         TessellationOptions {
             chord_tol_mm,

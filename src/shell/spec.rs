@@ -216,6 +216,10 @@ pub struct MeshSpec {
     /// refuses instead.
     #[serde(default = "default_coarsen")]
     pub coarsen: bool,
+    /// Whether the spec or the command line gave `chord_tol_mm`; when not,
+    /// a printer profile chooses it from its layer (`prepare::fit_to_profile`).
+    #[serde(skip)]
+    pub chord_tol_given: bool,
 }
 
 fn default_coarsen() -> bool {
@@ -235,6 +239,7 @@ impl Default for MeshSpec {
             chord_tol_mm: default_chord_tol(),
             max_triangles: default_max_triangles(),
             coarsen: default_coarsen(),
+            chord_tol_given: false,
         }
     }
 }
@@ -271,10 +276,12 @@ const RELIEF_SIZE_ROUNDS: usize = 2;
 impl ShellSpec {
     /// Parses TOML; `file` names the source in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self> {
-        let spec: ShellSpec = toml::from_str(text).map_err(|e| Error::Parse {
+        let mut spec: ShellSpec = toml::from_str(text).map_err(|e| Error::Parse {
             file: file.to_string(),
             message: e.to_string().trim_end().replace('\n', " "),
         })?;
+        spec.mesh.chord_tol_given = toml::from_str::<toml::Table>(text)
+            .is_ok_and(|t| t.get("mesh").and_then(|m| m.get("chord_tol_mm")).is_some());
         spec.validate()?;
         Ok(spec)
     }
@@ -300,6 +307,7 @@ impl ShellSpec {
         }
         if let Some(v) = chord_tol_mm {
             self.mesh.chord_tol_mm = v;
+            self.mesh.chord_tol_given = true;
         }
         if let Some(v) = max_triangles {
             self.mesh.max_triangles = v;

@@ -125,13 +125,15 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
         return emit(&report, &mesh, args.json, args.report.as_deref());
     }
     let spec = shellprint::shell::presets::load_spec(args.spec.as_deref(), args.preset.as_deref())?;
-    let chord_tol_mm = args
-        .tolerance
-        .unwrap_or(spec.mesh.chord_tol_mm.max(CHECK_CHORD_TOL_MM));
+    // Not given, the profile chooses it (`fit_to_profile`), as for generate.
+    let chord_tol_mm = args.tolerance.or(spec
+        .mesh
+        .chord_tol_given
+        .then(|| spec.mesh.chord_tol_mm.max(CHECK_CHORD_TOL_MM)));
     let spec = spec.with_overrides(&SpecOverrides {
         size_mm: args.size_mm,
         thickness_mm: args.thickness_mm,
-        chord_tol_mm: Some(chord_tol_mm),
+        chord_tol_mm,
         ..SpecOverrides::default()
     })?;
     // The shell `generate --profile` would write, so the two agree.
