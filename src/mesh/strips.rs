@@ -102,17 +102,47 @@ impl Assembly<'_> {
         }
         let p = |k: u32| positions[k as usize];
         let m = self.m;
+        // Each wall's direction back from the lip along its last row, and
+        // the lip's direction at the column (a column folded onto a corner
+        // has no rim of its own inside).
+        let frame = |j: u32| {
+            let rim_outer = p(self.outer(last, j + 1)) - p(self.outer(last, j + m - 1));
+            let rim_inner = p(self.inner(last, j + 1)) - p(self.inner(last, j + m - 1));
+            let rim = if rim_inner.length_squared() > 0.0 {
+                rim_outer.normalize_or_zero() + rim_inner.normalize_or_zero()
+            } else {
+                rim_outer
+            };
+            [
+                (p(self.outer(last - 1, j)) - p(self.outer(last, j))).normalize_or_zero(),
+                (p(self.inner(last - 1, j)) - p(self.inner(last, j))).normalize_or_zero(),
+                rim.normalize_or_zero(),
+            ]
+        };
+        // The columns of a fold share one frame (the mean of theirs): each
+        // in its own, their beads left the shared corner in directions 17°
+        // apart and the band between the fold's neighbours crossed itself
+        // there (turritella's columellar corner), so the fold was kept flat,
+        // and thin.
+        let fold_frame = |j: u32| {
+            if !self.shares_inner_rim(j) {
+                return frame(j);
+            }
+            let corner = self.inner(last, j);
+            let mut sum = frame(j);
+            for step in [1, m - 1] {
+                let mut k = (j + step) % m;
+                while k != j && self.inner(last, k) == corner {
+                    for (a, b) in sum.iter_mut().zip(frame(k)) {
+                        *a += b;
+                    }
+                    k = (k + step) % m;
+                }
+            }
+            sum
+        };
         let points = (0..m)
             .map(|j| {
-                let prev = j + m - 1;
-                let rim_outer = p(self.outer(last, j + 1)) - p(self.outer(last, prev));
-                let rim_inner = p(self.inner(last, j + 1)) - p(self.inner(last, prev));
-                // A column folded onto a corner has no rim of its own inside.
-                let rim = if rim_inner.length_squared() > 0.0 {
-                    rim_outer.normalize_or_zero() + rim_inner.normalize_or_zero()
-                } else {
-                    rim_outer
-                };
                 let (o, i) = (p(self.outer(last, j)), p(self.inner(last, j)));
                 let cut = if self.shares_inner_rim(j) {
                     lip::LipCut::Sheared
@@ -121,15 +151,8 @@ impl Assembly<'_> {
                 } else {
                     lip::LipCut::Square
                 };
-                lip::bead_points(
-                    o,
-                    p(self.outer(last - 1, j)) - o,
-                    i,
-                    p(self.inner(last - 1, j)) - i,
-                    rim,
-                    wall_mm,
-                    cut,
-                )
+                let [o_back, i_back, rim] = fold_frame(j);
+                lip::bead_points(o, o_back, i, i_back, rim, wall_mm, cut)
             })
             .collect();
         Some(points)

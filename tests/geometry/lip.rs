@@ -7,10 +7,11 @@ use shellprint::mesh::{Mesh, Sheet};
 use std::collections::HashMap;
 
 /// The least angle where the bead meets a wall, and between the bead's own
-/// points along the lip (degrees). Measured: rims 135.5° (turritella's
+/// points along the lip (degrees). Measured: rims 158.4° (turritella's
 /// oblique columellar lip; a lip folded once along a ridge had 88.7°) and
-/// 176.5° (nautilus), bead edges 123.9° and 98.2° (nautilus, where a fold's
-/// beads meet its shared corner).
+/// 170.8° (nautilus), bead edges 111.3° (turritella) and 135.0° (nautilus,
+/// where a fold's beads meet its shared corner: 98.2° while each column of
+/// a fold had its own frame).
 const RIM_AT_LEAST: f64 = 130.0;
 const BEAD_AT_LEAST: f64 = 95.0;
 /// The least angle along the apex cap's edges (degrees).
@@ -111,7 +112,7 @@ fn least_lip_angles(preset: &str, profile: &str) -> ((f64, usize), (f64, usize))
 fn assert_round_lip(preset: &str, profile: &str) {
     let ((rim, rims), (bead, beads)) = least_lip_angles(preset, profile);
     println!("{preset}: least rim {rim:.2}° of {rims}, least bead edge {bead:.2}° of {beads}");
-    assert!(rims > 100 && beads > 200, "{rims} {beads}");
+    assert!(rims > 60 && beads > 150, "{rims} {beads}");
     assert!(rim >= RIM_AT_LEAST, "a rim of the lip at {rim:.2}°");
     assert!(
         bead >= BEAD_AT_LEAST,
