@@ -1237,8 +1237,8 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
 /// `generate --profile` writes each, and the project's check of the
 /// written STL — area-weighted normals, not the analytic shortcut —
 /// passes with one closed shell, no crossing pairs, at most 1 M triangles
-/// and 64 MB. Nautilus, argonauta and turritella (both FDM profiles) are
-/// fused whorls (nautilus and argonauta for sandstone-cjp
+/// and 64 MB. Nautilus, argonauta and turritella (all but sandstone-cjp)
+/// are fused whorls (nautilus and argonauta for sandstone-cjp
 /// after the default fix thickened their wall); the relief presets have
 /// their own test (`tests/relief.rs`).
 #[test]
@@ -1260,7 +1260,7 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ("nautilus", &ALL[..]),
         ("argonauta", &ALL[..]),
         // Fused, with its columella filled and a fold of the lip beaded.
-        ("turritella", &ALL[..2]),
+        ("turritella", &ALL[..4]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))

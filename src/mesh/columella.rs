@@ -34,6 +34,15 @@ const MAX_LEVELS: usize = 1200;
 const LEVELS_PER_WALL: f64 = 2.0;
 /// Fewest heights a core spans (shorter runs are left out).
 const MIN_RUN_LEVELS: usize = 3;
+/// How far the core's top ring reaches above the last height sampled, in
+/// steps: most of the way to the first height not filled. Ending at the
+/// last height sampled, turritella's core left a slit 6 µm high under its
+/// first whorl, whose roof read 0.44 mm (resin-msla; 0.70 mm on
+/// hp-mjf-color). Not to the middle, where it could meet the shell's top
+/// face exactly; and not at the bottom: there the last whorl's cavity lies
+/// near, and turritella's core lowered 0.4 of a step came out of its wall
+/// (0.00 mm).
+const TOP_REACH_STEPS: f64 = 0.4;
 /// The core never shrinks to the axis itself (its side would fold there).
 const MIN_RADIUS_MM: f64 = 0.05;
 /// The least share of the shell's height the enclosed axis must span for
@@ -239,9 +248,14 @@ fn fill_reach(
 
 /// The closed core through rings of reach (ring k at height z0 + k·dz):
 /// each radius the smallest of its neighbours', so the side stays within
-/// the solid between rays, and a fan at each end.
+/// the solid between rays, and a fan at each end; the top ring lies
+/// [`TOP_REACH_STEPS`] of a step above the last height sampled.
 fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
     let (nz, na) = (rings.len(), RAYS_AROUND);
+    let z_of = |k: usize| {
+        let end = if k + 1 == nz { TOP_REACH_STEPS } else { 0.0 };
+        z0 + dz * (k as f64 + end)
+    };
     let radius = |k: usize, j: usize| {
         let mut r = f64::INFINITY;
         for dk in [-1i64, 0, 1] {
@@ -258,7 +272,7 @@ fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
     let mut positions = Vec::with_capacity(nz * na + 2);
     let mut params = Vec::with_capacity(nz * na + 2);
     for (k, ring) in rings.iter().enumerate() {
-        let z = z0 + dz * k as f64;
+        let z = z_of(k);
         for (j, &(_, param)) in ring.iter().enumerate() {
             let phi = TAU * j as f64 / na as f64;
             let r = radius(k, j);
@@ -270,13 +284,13 @@ fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
         }
     }
     let bottom = positions.len() as u32;
-    positions.push(DVec3::new(0.0, 0.0, z0));
+    positions.push(DVec3::new(0.0, 0.0, z_of(0)));
     params.push(VertexParam {
         sheet: Sheet::Derived,
         ..rings[0][0].1
     });
     let top = positions.len() as u32;
-    let z1 = z0 + dz * (nz - 1) as f64;
+    let z1 = z_of(nz - 1);
     positions.push(DVec3::new(0.0, 0.0, z1));
     params.push(VertexParam {
         sheet: Sheet::Derived,
@@ -300,7 +314,7 @@ fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
     mesh.attributes.params = Some(params);
     Core {
         mesh,
-        z_range: (z0, z1),
+        z_range: (z_of(0), z1),
     }
 }
 
