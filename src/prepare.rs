@@ -50,7 +50,7 @@ pub fn fit_to_profile(
 ) -> Result<(ShellSpec, Vec<String>)> {
     let mut notes = Vec::new();
     let min_wall = profile.min_wall_mm;
-    if !spec.mesh.chord_tol_given
+    if spec.mesh.chord_tol_mm.is_none()
         && let Some(tol) = profile.default_chord_tol_mm()
     {
         let layer = profile.layer_mm().unwrap_or_default();
@@ -65,11 +65,11 @@ pub fn fit_to_profile(
             "chord tolerance {tol} mm: 1/{per} of {}'s {layer} mm layer{bounded} (--tolerance for another)",
             profile.name,
         ));
-        spec.mesh.chord_tol_mm = tol;
+        spec.mesh.chord_tol_mm = Some(tol);
     }
     // The mesh may lie up to one chord tolerance inside each wall surface:
     // a wall of exactly the minimum would measure a hair under it.
-    let wall = min_wall + 2.0 * spec.mesh.chord_tol_mm;
+    let wall = min_wall + 2.0 * spec.mesh.chord_tol();
     if !fit.wall_given && spec.wall.thickness_mm < min_wall {
         notes.push(format!(
             "wall {} mm raised to {wall:.2} mm: {}'s minimum of {min_wall} mm and twice the chord tolerance the mesh may lose",

@@ -919,7 +919,7 @@ fn force_writes_a_failing_shell_and_says_so() {
 #[test]
 fn generated_solid_is_checked_with_its_analytic_normals() {
     let mut spec = shellprint::shell::presets::shell_preset("patella").unwrap();
-    spec.mesh.chord_tol_mm = 0.02;
+    spec.mesh.chord_tol_mm = Some(0.02);
     let solid = shellprint::mesh::build::build_solid(
         &spec,
         &shellprint::mesh::tessellate::TessellationOptions::from_spec(&spec),

@@ -284,7 +284,7 @@ fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
         }
     }
     let bottom = positions.len() as u32;
-    positions.push(DVec3::new(0.0, 0.0, z_of(0)));
+    positions.push(DVec3::new(0.0, 0.0, z0));
     params.push(VertexParam {
         sheet: Sheet::Derived,
         ..rings[0][0].1
@@ -314,7 +314,7 @@ fn build_core(rings: &[&Vec<(f64, VertexParam)>], z0: f64, dz: f64) -> Core {
     mesh.attributes.params = Some(params);
     Core {
         mesh,
-        z_range: (z_of(0), z1),
+        z_range: (z0, z1),
     }
 }
 

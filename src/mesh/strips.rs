@@ -124,23 +124,19 @@ impl Assembly<'_> {
         // apart and the band between the fold's neighbours crossed itself
         // there (turritella's columellar corner), so the fold was kept flat,
         // and thin.
-        let fold_frame = |j: u32| {
-            if !self.shares_inner_rim(j) {
-                return frame(j);
-            }
-            let corner = self.inner(last, j);
-            let mut sum = frame(j);
-            for step in [1, m - 1] {
-                let mut k = (j + step) % m;
-                while k != j && self.inner(last, k) == corner {
-                    for (a, b) in sum.iter_mut().zip(frame(k)) {
-                        *a += b;
-                    }
-                    k = (k + step) % m;
+        let mut frames: Vec<[DVec3; 3]> = (0..m).map(frame).collect();
+        for (first, len) in self.folds() {
+            let columns = || (first..first + len).map(|c| c % m as usize);
+            let mut mean = [DVec3::ZERO; 3];
+            for c in columns() {
+                for (a, b) in mean.iter_mut().zip(frames[c]) {
+                    *a += b;
                 }
             }
-            sum
-        };
+            for c in columns() {
+                frames[c] = mean;
+            }
+        }
         let points = (0..m)
             .map(|j| {
                 let (o, i) = (p(self.outer(last, j)), p(self.inner(last, j)));
@@ -151,7 +147,7 @@ impl Assembly<'_> {
                 } else {
                     lip::LipCut::Square
                 };
-                let [o_back, i_back, rim] = fold_frame(j);
+                let [o_back, i_back, rim] = frames[j as usize];
                 lip::bead_points(o, o_back, i, i_back, rim, wall_mm, cut)
             })
             .collect();
@@ -163,6 +159,32 @@ impl Assembly<'_> {
     /// that all meet in it.
     fn folded_at_lip(&self, j: u32) -> bool {
         self.flat_folds.get(j as usize).copied().unwrap_or(false)
+    }
+
+    /// The lip's folds: the longest runs of two or more columns with one
+    /// corner of the inner loop, round the loop (a run may wrap past column
+    /// 0), as (first column, length). None when every column is on one
+    /// corner (no lip to bead).
+    fn folds(&self) -> Vec<(usize, usize)> {
+        let m = self.m as usize;
+        let corner = |j: usize| self.inner(self.nt, j as u32);
+        let Some(start) = (0..m).find(|&j| corner(j) != corner((j + m - 1) % m)) else {
+            return Vec::new();
+        };
+        let mut folds = Vec::new();
+        let mut j = 0;
+        while j < m {
+            let first = (start + j) % m;
+            let mut len = 1;
+            while len < m && corner((first + len) % m) == corner(first) {
+                len += 1;
+            }
+            if len >= 2 {
+                folds.push((first, len));
+            }
+            j += len;
+        }
+        folds
     }
 
     /// Keeps flat every fold of the lip (columns sharing one corner of the
@@ -180,27 +202,8 @@ impl Assembly<'_> {
         let Some(base) = self.lip_bead else {
             return;
         };
-        let corner = |j: usize| self.inner(self.nt, j as u32);
-        // Folds: the longest runs of columns with one corner, round the
-        // loop (a run may wrap past column 0).
-        let Some(start) = (0..m).find(|&j| corner(j) != corner((j + m - 1) % m)) else {
-            return; // every column on one corner: no lip to bead
-        };
-        let mut folds: Vec<(usize, usize)> = Vec::new();
-        let mut j = 0;
-        while j < m {
-            let first = (start + j) % m;
-            let mut len = 1;
-            while len < m && corner((first + len) % m) == corner(first) {
-                len += 1;
-            }
-            if len >= 2 {
-                folds.push((first, len));
-            }
-            j += len;
-        }
         let mut flat = vec![false; m];
-        for (first, len) in folds {
+        for (first, len) in self.folds() {
             let crosses = len > MAX_BEADED_FOLD || {
                 // The band's quads from the column before the fold to the
                 // one after it.

@@ -58,13 +58,12 @@ impl TessellationOptions {
 
     pub fn from_spec(spec: &ShellSpec) -> Self {
         let MeshSpec {
-            chord_tol_mm,
+            chord_tol_mm: _,
             max_triangles,
             coarsen,
-            chord_tol_given: _,
         } = spec.mesh;
         TessellationOptions {
-            chord_tol_mm,
+            chord_tol_mm: spec.mesh.chord_tol(),
             max_triangles,
             coarsen,
         }

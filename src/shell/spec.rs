@@ -206,9 +206,11 @@ impl Default for WallSpec {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MeshSpec {
-    /// Largest distance between a chord and the surface, in mm.
-    #[serde(default = "default_chord_tol")]
-    pub chord_tol_mm: f64,
+    /// Largest distance between a chord and the surface, in mm, as the spec
+    /// or the command line gave it; `None` leaves it to a printer profile
+    /// (`prepare::fit_to_profile`) or the default ([`MeshSpec::chord_tol`]).
+    #[serde(default)]
+    pub chord_tol_mm: Option<f64>,
     #[serde(default = "default_max_triangles")]
     pub max_triangles: u64,
     /// When the mesh at `chord_tol_mm` would exceed `max_triangles`, raise
@@ -216,19 +218,19 @@ pub struct MeshSpec {
     /// refuses instead.
     #[serde(default = "default_coarsen")]
     pub coarsen: bool,
-    /// Whether the spec or the command line gave `chord_tol_mm`; when not,
-    /// a printer profile chooses it from its layer (`prepare::fit_to_profile`).
-    #[serde(skip)]
-    pub chord_tol_given: bool,
+}
+
+impl MeshSpec {
+    /// The chord tolerance to mesh at: the one given, else the default.
+    pub fn chord_tol(&self) -> f64 {
+        self.chord_tol_mm.unwrap_or(DEFAULT_CHORD_TOL_MM)
+    }
 }
 
 fn default_coarsen() -> bool {
     true
 }
 
-fn default_chord_tol() -> f64 {
-    DEFAULT_CHORD_TOL_MM
-}
 fn default_max_triangles() -> u64 {
     DEFAULT_MAX_TRIANGLES
 }
@@ -236,10 +238,9 @@ fn default_max_triangles() -> u64 {
 impl Default for MeshSpec {
     fn default() -> Self {
         MeshSpec {
-            chord_tol_mm: default_chord_tol(),
+            chord_tol_mm: None,
             max_triangles: default_max_triangles(),
             coarsen: default_coarsen(),
-            chord_tol_given: false,
         }
     }
 }
@@ -276,12 +277,10 @@ const RELIEF_SIZE_ROUNDS: usize = 2;
 impl ShellSpec {
     /// Parses TOML; `file` names the source in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self> {
-        let mut spec: ShellSpec = toml::from_str(text).map_err(|e| Error::Parse {
+        let spec: ShellSpec = toml::from_str(text).map_err(|e| Error::Parse {
             file: file.to_string(),
             message: e.to_string().trim_end().replace('\n', " "),
         })?;
-        spec.mesh.chord_tol_given = toml::from_str::<toml::Table>(text)
-            .is_ok_and(|t| t.get("mesh").and_then(|m| m.get("chord_tol_mm")).is_some());
         spec.validate()?;
         Ok(spec)
     }
@@ -305,9 +304,8 @@ impl ShellSpec {
         if let Some(v) = inner_turns {
             self.wall.inner_turns = Some(v);
         }
-        if let Some(v) = chord_tol_mm {
-            self.mesh.chord_tol_mm = v;
-            self.mesh.chord_tol_given = true;
+        if chord_tol_mm.is_some() {
+            self.mesh.chord_tol_mm = chord_tol_mm;
         }
         if let Some(v) = max_triangles {
             self.mesh.max_triangles = v;
@@ -339,7 +337,9 @@ impl ShellSpec {
         if let Some(n) = self.wall.inner_turns {
             in_range("wall.inner_turns", n, 0.05, 1000.0)?;
         }
-        in_range("mesh.chord_tol_mm", self.mesh.chord_tol_mm, 1e-5, 1.0)?;
+        if let Some(t) = self.mesh.chord_tol_mm {
+            in_range("mesh.chord_tol_mm", t, 1e-5, 1.0)?;
+        }
         if self.mesh.max_triangles < 1000 {
             return Err(Error::spec("mesh.max_triangles", "must be at least 1000"));
         }

@@ -111,13 +111,12 @@ fn added_beyond_the_end_sections(solid: &Solid) -> (f64, f64) {
             .filter(|t| t.iter().any(|&v| made.contains(&params[v as usize].sheet)))
             .map(|t| t.map(|v| mesh.positions[v as usize]))
             .collect();
-        // The plane through the loop's point furthest from the first and
-        // the one furthest from the line between them.
-        // Both loops: the inner wall is the outer one's offset along its
-        // normal, off the section's plane by the wall's tilt (which the
-        // bead's straight run squares), and a cone from a point in the
-        // plane closes it ever less like the flat band (the limpets'
-        // apertures: thousands of mm³ off).
+        // The plane through the first point of the end's loops (both walls':
+        // the inner one is the outer's offset along its normal, so off the
+        // section's plane by the wall's tilt), the point furthest from it and
+        // the one furthest from the line between them. Where the loops are
+        // not in it, no closure is measured: a cone from a point in the plane
+        // was tried and came out thousands of mm³ off on the limpets.
         let origin = rim[0];
         let far = |key: &dyn Fn(DVec3) -> f64| {
             rim.iter()

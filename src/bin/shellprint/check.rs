@@ -126,10 +126,9 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
     }
     let spec = shellprint::shell::presets::load_spec(args.spec.as_deref(), args.preset.as_deref())?;
     // Not given, the profile chooses it (`fit_to_profile`), as for generate.
-    let chord_tol_mm = args.tolerance.or(spec
-        .mesh
-        .chord_tol_given
-        .then(|| spec.mesh.chord_tol_mm.max(CHECK_CHORD_TOL_MM)));
+    let chord_tol_mm = args
+        .tolerance
+        .or(spec.mesh.chord_tol_mm.map(|t| t.max(CHECK_CHORD_TOL_MM)));
     let spec = spec.with_overrides(&SpecOverrides {
         size_mm: args.size_mm,
         thickness_mm: args.thickness_mm,

@@ -352,11 +352,11 @@ pub fn print_summary(spec: &ShellSpec, solid: &Solid, out: &Path, seconds: f64) 
         solid.rows,
         solid.loop_len
     );
-    if solid.chord_tol_mm > spec.mesh.chord_tol_mm {
+    if solid.chord_tol_mm > spec.mesh.chord_tol() {
         outln!(
             "  chord tolerance {:.3} mm (asked {} mm) to stay within {} triangles",
             solid.chord_tol_mm,
-            spec.mesh.chord_tol_mm,
+            spec.mesh.chord_tol(),
             spec.mesh.max_triangles
         );
     } else {

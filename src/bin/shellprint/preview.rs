@@ -86,7 +86,7 @@ pub fn run(args: &PreviewArgs) -> Result<ExitCode> {
         None => {
             let mut spec = args.shell.spec()?;
             if args.shell.tolerance.is_none() {
-                spec.mesh.chord_tol_mm = spec.mesh.chord_tol_mm.max(PREVIEW_CHORD_TOL_MM);
+                spec.mesh.chord_tol_mm = Some(spec.mesh.chord_tol().max(PREVIEW_CHORD_TOL_MM));
             }
             let solid = shellprint::prepare::build(&spec)?;
             let mut mesh = solid.mesh;
