@@ -7,6 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::mesh::bvh::Bvh;
+use crate::mesh::corners;
 use crate::mesh::lip::{self, APEX_DOME_RINGS};
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
@@ -449,7 +450,13 @@ fn strip_strays(body: &ShellBody, grid: &Grid, a: &[RowVertex], b: &[RowVertex],
     let (ta, tb) = (a[0].param.theta, b[0].param.theta);
     let tm = 0.5 * (ta + tb);
     let quads = if closed { ns } else { ns - 1 };
+    // Points moved off the arc (a rounded corner) are not on the surface
+    // sampled here: their quads are left out.
+    let moved = |j: usize| a[j].param.sheet == Sheet::Derived || b[j].param.sheet == Sheet::Derived;
     (0..ns).any(|j| {
+        if moved(j) {
+            return false;
+        }
         let pa = a[j].p;
         let pd = b[j].p;
         let s = grid.s[j];
@@ -460,6 +467,9 @@ fn strip_strays(body: &ShellBody, grid: &Grid, a: &[RowVertex], b: &[RowVertex],
             return false;
         }
         let k = (j + 1) % ns;
+        if moved(k) {
+            return false;
+        }
         let (pb, pc) = (a[k].p, b[k].p);
         let sk = if k == 0 {
             grid.s[0] + period
@@ -523,6 +533,7 @@ fn outer_loop(sec: &Section<'_>, grid: &Grid) -> Vec<RowVertex> {
             });
         }
     }
+    corners::round_chord_corners(&mut out, ns, sec);
     out
 }
 

@@ -4,6 +4,7 @@
 pub mod build;
 pub mod bvh;
 mod columella;
+mod corners;
 pub mod fuse;
 pub mod intersect;
 pub mod io;

@@ -276,6 +276,16 @@ impl<'a> Section<'a> {
         (e.p, self.body.sigma() * e.normal())
     }
 
+    /// The outer arc's tangent ∂p/∂s at s (not normalised).
+    pub fn outer_tangent(&self, s: f64) -> DVec3 {
+        self.body.outer().eval(s, self.theta).ds
+    }
+
+    /// The wall thickness the section is cut with.
+    pub fn thickness_mm(&self) -> f64 {
+        self.body.thickness_mm()
+    }
+
     /// The outer chord's point at λ, with the chord's outward normal.
     pub fn outer_chord(&self, lambda: f64) -> Option<(DVec3, DVec3)> {
         self.chord.map(|c| (c.point(lambda), c.normal))
