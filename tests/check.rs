@@ -103,6 +103,34 @@ fn thin_spherical_shell_fails_with_one_region_covering_it() {
     );
 }
 
+/// A wall of two layers with an air gap between them (four nested spheres:
+/// 20 outward, then the gap's two sides inward and outward, 17 inward):
+/// across a 10 µm gap, far below any process's resolution, the outer
+/// surface's wall is both layers (3 mm); across a 0.2 mm gap it is the
+/// outer layer alone (1.5 mm).
+#[test]
+fn a_micro_gap_inside_a_wall_does_not_end_it_a_real_gap_does() {
+    let wall_across = |gap: f64| {
+        let outer = scaled(icosphere(4), 20.0, DVec3::ZERO);
+        let n_outer = outer.positions.len();
+        let mut mesh = outer;
+        let mut gap_top = scaled(icosphere(4), 18.5, DVec3::ZERO);
+        gap_top.flip();
+        mesh.append(&gap_top);
+        mesh.append(&scaled(icosphere(4), 18.5 - gap, DVec3::ZERO));
+        let mut cavity = scaled(icosphere(4), 17.0, DVec3::ZERO);
+        cavity.flip();
+        mesh.append(&cavity);
+        let r = run_check(&mesh, &with_min_wall("hp-mjf-color", 2.5), Orient::AsIs);
+        let outer_walls = &r.detail.thickness[..n_outer];
+        outer_walls.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let micro = wall_across(0.01);
+    assert!((micro - 3.0).abs() < 0.03, "across 10 µm: {micro}");
+    let real = wall_across(0.2);
+    assert!((real - 1.5).abs() < 0.03, "across 0.2 mm: {real}");
+}
+
 #[test]
 fn local_thin_spot_is_one_region_at_the_right_place() {
     // Push the inner sphere off-centre: thinnest at the top.

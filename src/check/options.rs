@@ -18,6 +18,13 @@ pub const BURIED_PROBE_REL: f64 = 0.1;
 /// A wall counts as thin below the profile's minimum less this, so chordal
 /// error of a tessellation built exactly at the minimum does not fail it.
 pub const THIN_TOLERANCE_MM: f64 = 0.01;
+/// A wall does not end where its ray leaves the material and enters it
+/// again within this share of the minimum wall: an air gap that thin is
+/// far below any process's resolution (the powder, resin or melt closes
+/// it), and meshes out of a boolean carry such notches and folded flaps a
+/// few micrometres across where surfaces cross (measured: oliva's union,
+/// 3–6 µm, each read as a 0.00 mm wall at one vertex).
+pub const MICRO_GAP_OF_WALL: f64 = 0.02;
 /// Triangles whose centroid is this close to the lowest point rest on the
 /// bed and are not overhangs.
 pub const BED_CONTACT_MM: f64 = 0.05;

@@ -3,7 +3,9 @@
 //! vertex's own triangles skipped). Minimum, percentiles, and the connected
 //! regions thinner than the profile's minimum, with their area and place.
 
-use super::options::{BURIED_PROBE_REL, MAX_REGIONS, RAY_T_MIN_REL, THIN_TOLERANCE_MM};
+use super::options::{
+    BURIED_PROBE_REL, MAX_REGIONS, MICRO_GAP_OF_WALL, RAY_T_MIN_REL, THIN_TOLERANCE_MM,
+};
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
 use glam::DVec3;
@@ -162,6 +164,7 @@ pub fn measure(
     // Narrow gaps (e.g. between touching whorls) are looked for up to the
     // minimum wall along the outward normal.
     let gap_range = min_wall_mm;
+    let micro_gap = MICRO_GAP_OF_WALL * min_wall_mm;
     let (per_vertex, gaps): (Vec<f64>, Vec<f64>) = (0..mesh.positions.len())
         .into_par_iter()
         .map(|v| {
@@ -202,25 +205,37 @@ pub fn measure(
                     gap = h.t;
                 }
             }
-            if !union {
-                let t = bvh
-                    .closest_hit(p, -n, t_min, f64::INFINITY, skip)
-                    .map_or(f64::NAN, |h| h.t);
-                return (t, gap);
-            }
-            // Walk inward through the union: +1 entering a part, −1 leaving;
-            // the wall ends where the winding number drops to zero.
+            // Walk inward: +1 entering a part, −1 leaving; the wall ends
+            // where the winding number drops to zero (at the first exit of
+            // a solid that does not cross itself), unless the ray enters
+            // again within a micro-gap.
             let mut winding = 1i32;
             let mut from = t_min;
+            let mut crossed = false;
             for _ in 0..MAX_UNION_CROSSINGS {
                 let Some(h) = bvh.closest_hit(p, -n, from, f64::INFINITY, skip) else {
                     return (f64::NAN, gap);
                 };
-                winding += if facing(h.triangle, -n) > 0.0 { -1 } else { 1 };
-                if winding <= 0 {
+                let leaving = facing(h.triangle, -n) > 0.0;
+                from = h.t + t_min.max(h.t * 1e-12);
+                if !union && !leaving && !crossed {
+                    // A solid's ray meets an entering face first only where
+                    // the surface touches itself: a face grazing the start
+                    // (within a micro-gap, a boolean's folded flap) is passed;
+                    // further on, the wall is where it is.
+                    if h.t < micro_gap {
+                        continue;
+                    }
                     return (h.t, gap);
                 }
-                from = h.t + t_min.max(h.t * 1e-12);
+                winding += if leaving { -1 } else { 1 };
+                crossed = true;
+                if winding <= 0 {
+                    let again = bvh.closest_hit(p, -n, from, h.t + micro_gap, skip);
+                    if !again.is_some_and(|g| facing(g.triangle, -n) < 0.0) {
+                        return (h.t, gap);
+                    }
+                }
             }
             (f64::NAN, gap)
         })
