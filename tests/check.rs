@@ -168,6 +168,17 @@ fn exact_normals_are_used_when_given() {
     assert!((r.thickness.p50_mm.unwrap() - 3.0).abs() < 0.03);
     // A wrong-length slice is an error, not a silent fallback.
     assert!(check::check_mesh(&mesh, Some(&normals[1..]), &load("hp-mjf-color"), &opts).is_err());
+    // An exact normal more than 30° off the mesh's own is a crease's (one
+    // of two surfaces'): that vertex is measured along the mesh's normal.
+    // Along the tilted one its ray would cross the 3 mm wall obliquely,
+    // about 4.2 mm (45°).
+    let mut tilted = normals.clone();
+    let n0 = tilted[0];
+    let side = n0.any_orthonormal_vector();
+    tilted[0] = (n0 + side).normalize();
+    let r = check::check_mesh(&mesh, Some(&tilted), &load("hp-mjf-color"), &opts).unwrap();
+    let t0 = r.detail.thickness[0];
+    assert!((t0 - 3.0).abs() < 0.05, "vertex 0 read {t0}");
 }
 
 fn polygonal_cone_lateral_area(r: f64, h: f64, n: u32) -> f64 {

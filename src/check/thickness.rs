@@ -132,6 +132,13 @@ pub fn is_thin(t_mm: f64, min_wall_mm: f64) -> bool {
     t_mm < min_wall_mm - THIN_TOLERANCE_MM
 }
 
+/// An exact normal is used where it is within 30° of the mesh's own
+/// (area-weighted) one; further off, the vertex lies on a crease (where a
+/// union's pieces meet, the exact normal is that of one of the two
+/// surfaces, and its ray ran along the other: oliva's suture on
+/// hp-mjf-color read 0.23 mm there, 1.09 mm along the mesh's normal).
+const EXACT_NORMAL_MIN_COS: f64 = 0.866;
+
 /// Thickness marker of a vertex inside another part of the solid.
 pub const BURIED: f64 = f64::NEG_INFINITY;
 /// Most surface crossings followed by one ray through overlapping parts.
@@ -173,7 +180,12 @@ pub fn measure(
                 return (f64::NAN, f64::NAN);
             }
             let n = match exact.map(|e| e[v]) {
-                Some(e) if e.length_squared() > 0.25 => e.normalize(),
+                Some(e)
+                    if e.length_squared() > 0.25
+                        && e.normalize().dot(mesh_normals[v]) >= EXACT_NORMAL_MIN_COS =>
+                {
+                    e.normalize()
+                }
                 _ => mesh_normals[v],
             };
             if n == DVec3::ZERO {

@@ -311,7 +311,10 @@ mod tests {
                         q.distance(a + t * (b - a))
                     })
                     .fold(f64::INFINITY, f64::min);
-                assert!(out_by < 1e-3 * wall, "point {i} lies {out_by:.2e} mm outside the lens");
+                assert!(
+                    out_by < 1e-3 * wall,
+                    "point {i} lies {out_by:.2e} mm outside the lens"
+                );
             }
             // A wall across, along the inward normal (its in-plane part).
             let inward = -flat(rounded[i].n).normalize();
