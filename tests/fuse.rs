@@ -207,6 +207,23 @@ fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters
     // millimetres off. Measured worst: 0.029 mm at a chord tolerance of
     // 0.01 mm, inside a face of the suture's groove once the aperture's
     // suture end was carried into the previous whorl (0.02 before).
+    // A new vertex the boolean left with a neighbour's parameters is
+    // marked derived, and the summary counts them: a handful at most.
+    let fused_note = solid
+        .body
+        .notes()
+        .iter()
+        .find(|n| n.starts_with("whorls fused"))
+        .unwrap();
+    let misplaced: usize = fused_note
+        .split("; ")
+        .find_map(|part| {
+            part.strip_suffix(
+                " of the boolean's new vertices carried a neighbour's (s, θ), marked derived",
+            )
+        })
+        .map_or(0, |k| k.parse().unwrap());
+    assert!(misplaced <= 10, "{fused_note}");
     let tol = 3.0 * solid.chord_tol_mm;
     let (mut made, mut checked, mut worst) = (0, 0, 0.0f64);
     for (p, q) in params.iter().zip(&solid.mesh.positions) {
@@ -219,7 +236,7 @@ fn terebra_fuses_into_one_solid_whose_new_vertices_keep_their_surface_parameters
         made += usize::from(off > 1e-9);
         assert!(
             off <= tol,
-            "{:?} vertex (s {}, θ {}) lies {off} mm from its surface point (tolerance {tol})",
+            "{:?} vertex (s {}, θ {}) at {q:?} lies {off} mm from its surface point (tolerance {tol})",
             p.sheet,
             p.s,
             p.theta

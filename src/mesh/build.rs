@@ -6,6 +6,7 @@
 //! construction.
 
 use crate::error::{Error, Result};
+pub use crate::mesh::RowVertex;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::corners;
 use crate::mesh::lip::{self, APEX_DOME_RINGS};
@@ -64,16 +65,6 @@ impl Solid {
 /// Builds the body of a spec and meshes it.
 pub fn build_solid(spec: &ShellSpec, opts: &TessellationOptions) -> Result<Solid> {
     mesh_body(&ShellBody::from_spec(spec)?, opts)
-}
-
-/// One vertex as the rows produce it: position (model mm, before
-/// placement), exact outward normal (zero where there is none) and its
-/// place on the body.
-#[derive(Debug, Clone, Copy)]
-pub struct RowVertex {
-    pub p: DVec3,
-    pub n: DVec3,
-    pub param: VertexParam,
 }
 
 /// One row: its outer loop (`loop_len` vertices: aperture samples, then
@@ -451,37 +442,34 @@ fn strip_strays(body: &ShellBody, grid: &Grid, a: &[RowVertex], b: &[RowVertex],
     let tm = 0.5 * (ta + tb);
     let quads = if closed { ns } else { ns - 1 };
     // Points moved off the arc (a rounded corner) are not on the surface
-    // sampled here: their quads are left out.
-    let moved = |j: usize| a[j].param.sheet == Sheet::Derived || b[j].param.sheet == Sheet::Derived;
+    // sampled here: edges that end at one are left out, but a quad's
+    // diagonal between two points on the arc is checked even when the
+    // quad's other corner was moved (a point the union makes on it takes
+    // the arc's parameters: terebra's read 0.22 mm off before).
+    let on_arc = |row: &[RowVertex], j: usize| row[j].param.sheet != Sheet::Derived;
     (0..ns).any(|j| {
-        if moved(j) {
-            return false;
-        }
         let pa = a[j].p;
         let pd = b[j].p;
         let s = grid.s[j];
-        if (0.5 * (pa + pd)).distance(surface.point(s, tm)) > tol {
+        if on_arc(a, j) && on_arc(b, j) && (0.5 * (pa + pd)).distance(surface.point(s, tm)) > tol {
             return true;
         }
         if j >= quads {
             return false;
         }
         let k = (j + 1) % ns;
-        if moved(k) {
-            return false;
-        }
         let (pb, pc) = (a[k].p, b[k].p);
         let sk = if k == 0 {
             grid.s[0] + period
         } else {
             grid.s[k]
         };
-        let mid = if pa.distance_squared(pc) <= pb.distance_squared(pd) {
-            0.5 * (pa + pc)
+        let (mid, ends_on_arc) = if pa.distance_squared(pc) <= pb.distance_squared(pd) {
+            (0.5 * (pa + pc), on_arc(a, j) && on_arc(b, k))
         } else {
-            0.5 * (pb + pd)
+            (0.5 * (pb + pd), on_arc(a, k) && on_arc(b, j))
         };
-        mid.distance(surface.point(0.5 * (s + sk), tm)) > tol
+        ends_on_arc && mid.distance(surface.point(0.5 * (s + sk), tm)) > tol
     })
 }
 

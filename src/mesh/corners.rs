@@ -21,8 +21,7 @@
 //! are [`Sheet::Derived`] (on neither the arc nor the chord: the slicer
 //! keeps them where the mesh has them), with the corner's s.
 
-use crate::mesh::build::RowVertex;
-use crate::mesh::{Sheet, VertexParam};
+use crate::mesh::{RowVertex, Sheet, VertexParam};
 use crate::shell::body::Section;
 use glam::DVec3;
 

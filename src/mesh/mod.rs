@@ -75,6 +75,16 @@ impl Sheet {
     }
 }
 
+/// One vertex as the rows produce it: position (model mm, before
+/// placement), exact outward normal (zero where there is none) and its
+/// place on the body.
+#[derive(Debug, Clone, Copy)]
+pub struct RowVertex {
+    pub p: DVec3,
+    pub n: DVec3,
+    pub param: VertexParam,
+}
+
 /// A vertex's place on the solid: its sheet and its parameters there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VertexParam {

@@ -31,6 +31,11 @@ const FUSION_ATTEMPTS: usize = 3;
 /// for timing the boolean against another on the very same input
 /// (BENCHMARKS.md, `scripts/bench_fusion_vs_manifold.sh`). Unset in normal use.
 const PIECES_DIR_ENV: &str = "SHELLPRINT_FUSION_PIECES";
+/// How far (in chord tolerances) a union's vertex may lie from the point its
+/// sheet and (s, θ) name before it counts as misplaced: the chord's error
+/// and as much again from interpolating across a face (measured worst 2.9
+/// tolerances: tests/fuse.rs allows 3).
+const MISPLACED_OF_TOLERANCE: f64 = 3.0;
 
 /// What fusing did: the summary's note, and whether the mesh is now the
 /// union (then it is already placed: [`ShellBody::placement`] added).
@@ -145,6 +150,13 @@ pub(crate) fn fuse_whorls(
     let Some((united, crossing, n)) = best else {
         unreachable!("the first attempt either unites or returns");
     };
+    let mut united = united;
+    let misplaced = match demote_misplaced(&mut united, body, rows.chord_tol_mm) {
+        0 => String::new(),
+        k => format!(
+            "; {k} of the boolean's new vertices carried a neighbour's (s, θ), marked derived"
+        ),
+    };
     let core_note = columella.map(|c| c.1).unwrap_or_default();
     let retried = match (attempts, crossing) {
         (1, _) => String::new(),
@@ -157,7 +169,7 @@ pub(crate) fn fuse_whorls(
         ),
     };
     let note = format!(
-        "whorls fused: {n} pieces united, {triangles_in} → {} triangles, in {:.1} s ({boolean_s:.1} s of it the boolean){retried}; {core_note}",
+        "whorls fused: {n} pieces united, {triangles_in} → {} triangles, in {:.1} s ({boolean_s:.1} s of it the boolean){retried}{misplaced}; {core_note}",
         united.triangles.len(),
         clock.elapsed().as_secs_f64()
     );
@@ -166,6 +178,33 @@ pub(crate) fn fuse_whorls(
         note: Some(note),
         fused: true,
     })
+}
+
+/// A vertex of the union that claims a sheet is on it: its (s, θ) put it
+/// where it is, within the chord tolerance and what interpolating across
+/// a face adds. The boolean's edge collapses can leave a new vertex with a
+/// neighbour's parameters instead (terebra: a vertex where a whorl's
+/// rounded suture corner crosses the previous whorl carried those of a
+/// vertex 0.17 mm away, and lay 0.22 mm off their point). Such a vertex is
+/// [`Sheet::Derived`]: its (s, θ) still serve colour, but the slicer does
+/// not put it back on the surface at the wrong place.
+/// Returns how many were.
+fn demote_misplaced(mesh: &mut Mesh, body: &ShellBody, chord_tol_mm: f64) -> usize {
+    let lift = body.placement();
+    let reach = MISPLACED_OF_TOLERANCE * chord_tol_mm;
+    let Some(params) = mesh.attributes.params.as_mut() else {
+        return 0;
+    };
+    let mut demoted = 0;
+    for (p, q) in params.iter_mut().zip(&mesh.positions) {
+        if let Some(exact) = body.sheet_point(p.sheet, p.s, p.theta)
+            && (exact + lift).distance(*q) > reach
+        {
+            p.sheet = Sheet::Derived;
+            demoted += 1;
+        }
+    }
+    demoted
 }
 
 /// Writes the union's operands where [`PIECES_DIR_ENV`] says, if it is set.

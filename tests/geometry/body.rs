@@ -95,9 +95,13 @@ fn every_vertex_lies_where_the_definition_puts_it() {
                 checked += 1;
             }
         }
+        // The rounded corners' points (`Derived`) lie on neither the arc
+        // nor the chord (src/mesh/corners.rs tests where the rounding puts
+        // them).
+        let rounded = params.iter().filter(|v| v.sheet == Sheet::Derived).count();
         assert!(
-            checked + 4 >= params.len() * 9 / 10,
-            "{name}: only {checked} of {} vertices checked",
+            checked + 4 >= (params.len() - rounded) * 9 / 10,
+            "{name}: only {checked} of {} vertices checked ({rounded} rounded)",
             params.len()
         );
         eprintln!("{name}: {checked} vertices re-evaluated, worst {worst:.2e} mm");
@@ -171,7 +175,7 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
         for (k, v) in params.iter().enumerate() {
             rows.entry(v.theta.to_bits()).or_default().push(k);
         }
-        let (mut checked, mut bead) = (0, 0);
+        let (mut checked, mut bead, mut rounded) = (0, 0, 0);
         for (theta_bits, members) in rows {
             let sec = solid.body.section(f64::from_bits(theta_bits));
             for k in members {
@@ -183,7 +187,13 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                     Sheet::InnerChord => sec.inner_chord(v.s).unwrap().0,
                     Sheet::ApexCap | Sheet::LipCap => solid.body.cap_centre(v.theta, false),
                     Sheet::InnerCap => solid.body.cap_centre(v.theta, true),
-                    Sheet::Cut | Sheet::Derived => continue,
+                    Sheet::Cut => continue,
+                    // A rounded corner's points lie inside the section's
+                    // corner, within the rounding's reach of it.
+                    Sheet::Derived => {
+                        rounded += 1;
+                        continue;
+                    }
                     // The lip's bead stands in front of the lip's section
                     // by design (tests/geometry/lip.rs), the apex's dome
                     // over the first loop.
@@ -200,7 +210,7 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                 checked += 1;
             }
         }
-        assert_eq!(checked + bead, params.len(), "{name}");
+        assert_eq!(checked + bead + rounded, params.len(), "{name}");
         assert!(
             bead <= (shellprint::mesh::LIP_BEAD_POINTS + shellprint::mesh::APEX_DOME_RINGS)
                 * solid.loop_len,
