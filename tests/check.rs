@@ -1276,8 +1276,8 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
 /// `generate --profile` writes each, and the project's check of the
 /// written STL — area-weighted normals, not the analytic shortcut —
 /// passes with one closed shell, no crossing pairs, at most 1 M triangles
-/// and 64 MB. Nautilus, argonauta and turritella (all but sandstone-cjp)
-/// are fused whorls (nautilus and argonauta for sandstone-cjp
+/// and 64 MB. Nautilus, argonauta, turritella (all but sandstone-cjp)
+/// and oliva (fdm-pla-0.4, hp-mjf-color) are fused whorls (nautilus and argonauta for sandstone-cjp
 /// after the default fix thickened their wall); the relief presets have
 /// their own test (`tests/relief.rs`).
 #[test]
@@ -1300,6 +1300,8 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ("argonauta", &ALL[..]),
         // Fused, with its columella filled and a fold of the lip beaded.
         ("turritella", &ALL[..4]),
+        // Fused, its chord corners rounded (the spire's first turn).
+        ("oliva", &["fdm-pla-0.4", "hp-mjf-color"][..]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))
