@@ -180,14 +180,11 @@ pub fn measure(
                 return (f64::NAN, f64::NAN);
             }
             let n = match exact.map(|e| e[v]) {
-                Some(e)
-                    if e.length_squared() > 0.25
-                        && e.normalize().dot(mesh_normals[v]) >= EXACT_NORMAL_MIN_COS =>
-                {
-                    e.normalize()
-                }
-                _ => mesh_normals[v],
-            };
+                Some(e) if e.length_squared() > 0.25 => Some(e.normalize()),
+                _ => None,
+            }
+            .filter(|e| e.dot(mesh_normals[v]) >= EXACT_NORMAL_MIN_COS)
+            .unwrap_or(mesh_normals[v]);
             if n == DVec3::ZERO {
                 return (f64::NAN, f64::NAN);
             }

@@ -6,14 +6,13 @@
 //! construction.
 
 use crate::error::{Error, Result};
-pub use crate::mesh::RowVertex;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::corners;
 use crate::mesh::lip::{self, APEX_DOME_RINGS};
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
 use crate::mesh::whorls::{self, Fusion, fuse_whorls, may_reach_into_itself};
-use crate::mesh::{Mesh, Sheet, VertexParam};
+use crate::mesh::{Mesh, RowVertex, Sheet, VertexParam};
 use crate::shell::body::{Cavity, Section, ShellBody};
 use crate::shell::overlap::WhorlOverlap;
 use crate::shell::spec::ShellSpec;

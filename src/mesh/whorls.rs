@@ -147,10 +147,9 @@ pub(crate) fn fuse_whorls(
             break;
         }
     }
-    let Some((united, crossing, n)) = best else {
+    let Some((mut united, crossing, n)) = best else {
         unreachable!("the first attempt either unites or returns");
     };
-    let mut united = united;
     let misplaced = match demote_misplaced(&mut united, body, rows.chord_tol_mm) {
         0 => String::new(),
         k => format!(
@@ -187,8 +186,8 @@ pub(crate) fn fuse_whorls(
 /// rounded suture corner crosses the previous whorl carried those of a
 /// vertex 0.17 mm away, and lay 0.22 mm off their point). Such a vertex is
 /// [`Sheet::Derived`]: its (s, θ) still serve colour, but the slicer does
-/// not put it back on the surface at the wrong place.
-/// Returns how many were.
+/// not put it back on the surface at the wrong place. Returns how many
+/// were.
 fn demote_misplaced(mesh: &mut Mesh, body: &ShellBody, chord_tol_mm: f64) -> usize {
     let lift = body.placement();
     let reach = MISPLACED_OF_TOLERANCE * chord_tol_mm;
@@ -209,7 +208,9 @@ fn demote_misplaced(mesh: &mut Mesh, body: &ShellBody, chord_tol_mm: f64) -> usi
 
 /// Writes the union's operands where [`PIECES_DIR_ENV`] says, if it is set.
 fn write_pieces_if_asked(pieces: &[Mesh]) -> Result<()> {
-    let Some(dir) = std::env::var_os(PIECES_DIR_ENV) else {
+    // Set but empty is unset: an empty path would write into the current
+    // directory (it did, into this repository's root, once).
+    let Some(dir) = std::env::var_os(PIECES_DIR_ENV).filter(|d| !d.is_empty()) else {
         return Ok(());
     };
     let dir = std::path::Path::new(&dir);
