@@ -4,18 +4,23 @@ as the Markdown table in the README (issue 9).
 
     cargo build --release && python3 scripts/preset_matrix.py > /tmp/matrix.md
     python3 scripts/preset_matrix.py terebra oliva   # only these rows
+    SHELLPRINT_BIN=/other/shellprint python3 scripts/preset_matrix.py   # another build
 
 Each cell: PASS or FAIL, the wall used, the turn of the spire where the apex
 was cut, triangles and the binary STL's size (when written), or why it failed.
 """
 
+import os
 import re
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-BIN = Path(__file__).resolve().parent.parent / "target" / "release" / "shellprint"
+BIN = Path(
+    os.environ.get("SHELLPRINT_BIN")
+    or Path(__file__).resolve().parent.parent / "target" / "release" / "shellprint"
+)
 PROFILES = ["fdm-pla-0.4", "fdm-pla-0.4-mmu", "resin-msla", "hp-mjf-color", "sandstone-cjp"]
 
 

@@ -30,6 +30,7 @@ pub fn pattern_coords(pattern: &SurfacePattern, p: VertexParam) -> (f64, f64) {
         | Sheet::ApexDome
         | Sheet::InnerCap
         | Sheet::LipCap
+        | Sheet::LipDome
         | Sheet::LipBead
         | Sheet::Cut
         | Sheet::Derived => p.s,

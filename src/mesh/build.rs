@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 use crate::mesh::bvh::Bvh;
 use crate::mesh::corners;
 use crate::mesh::lip::{self, APEX_DOME_RINGS};
+use crate::mesh::lip_dome::{self, LIP_DOME_RINGS};
 use crate::mesh::strips::Assembly;
 use crate::mesh::tessellate::{Grid, TessellationOptions, check_triangle_budget, plan_grid};
 use crate::mesh::whorls::{self, Fusion, fuse_whorls, may_reach_into_itself};
@@ -265,6 +266,35 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         base
     });
 
+    // A solid shell's lip is capped by rings that meet its wall square
+    // (`lip_dome`).
+    let lip_dome = (start_row.is_none() && nt > 0).then(|| {
+        let base = vertices.len() as u32;
+        let loop_at = |i: usize| vertices.positions[i * m..(i + 1) * m].to_vec();
+        let centre = vertices.positions[end_centre as usize];
+        let rings =
+            lip_dome::lip_dome_rings(&loop_at(nt), &loop_at(nt - 1), centre, body.thickness_mm());
+        let (s0, s1) = body.outer().s_range();
+        for (k, p) in rings.into_iter().enumerate() {
+            let rim = vertices.params[nt * m + k % m];
+            // A chord column's λ, as the s it stands for (s-end at λ = 0).
+            let s = match rim.sheet {
+                Sheet::OuterChord => s1 + rim.s * (s0 - s1),
+                _ => rim.s,
+            };
+            vertices.push(&RowVertex {
+                p,
+                n: DVec3::ZERO,
+                param: VertexParam {
+                    sheet: Sheet::LipDome,
+                    s,
+                    theta: t1,
+                },
+            });
+        }
+        base
+    });
+
     let mut assembly = Assembly {
         m: m as u32,
         nt: nt as u32,
@@ -275,6 +305,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         apex_centre,
         apex_dome,
         end_centre,
+        lip_dome,
         lip_bead: None,
         flat_folds: Vec::new(),
     };
@@ -320,11 +351,13 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         .lip_bead
         .map_or(0..0, |b| b..b + (m * lip::BEAD_POINTS) as u32);
     let dome = apex_dome.map_or(0..0, |d| d..d + (m * APEX_DOME_RINGS) as u32);
+    let cap = lip_dome.map_or(0..0, |d| d..d + (m * LIP_DOME_RINGS) as u32);
     let made: Vec<u32> = [apex_centre, Some(end_centre)]
         .into_iter()
         .flatten()
         .chain(bead)
         .chain(dome)
+        .chain(cap)
         .collect();
     area_weighted_normals(&mesh, &mut normals, &made);
     mesh.attributes.normals = Some(normals);

@@ -9,7 +9,9 @@ pub mod fuse;
 pub mod intersect;
 pub mod io;
 mod lip;
+mod lip_dome;
 pub use lip::{APEX_DOME_RINGS, BEAD_POINTS as LIP_BEAD_POINTS};
+pub use lip_dome::LIP_DOME_RINGS;
 mod pieces;
 mod strips;
 pub mod tessellate;
@@ -54,6 +56,9 @@ pub enum Sheet {
     InnerCap,
     /// The centre of the cap closing the lip of a shell with no cavity.
     LipCap,
+    /// A ring of that cap, between the last loop and its centre: (s or λ
+    /// of its column, θ of the lip).
+    LipDome,
     /// The lip's bead across its band (a shell with a cavity): (s or λ of its
     /// column, θ of the lip).
     LipBead,

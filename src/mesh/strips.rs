@@ -2,7 +2,7 @@
 //! between rows, and how a run of rows is closed at its ends (apex cap,
 //! lip, or — for a piece cut out for fusion — a cap across the section).
 
-use super::{intersect, lip};
+use super::{intersect, lip, lip_dome};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -33,6 +33,10 @@ pub(crate) struct Assembly<'a> {
     pub apex_dome: Option<u32>,
     /// The centre of the inner cap (with a cavity) or of the lip's cap.
     pub end_centre: u32,
+    /// The first of the lip cap's rings ([`lip_dome::LIP_DOME_RINGS`] loops
+    /// of `m` vertices, from the last loop towards `end_centre`), when the
+    /// shell has no cavity at the lip.
+    pub lip_dome: Option<u32>,
     /// The first of the lip's bead vertices ([`lip::BEAD_POINTS`] per
     /// column, column by column), when the lip is a band from an outer to
     /// an inner loop (see `lip`).
@@ -377,8 +381,22 @@ impl Assembly<'_> {
                 range.last_centre
             };
             if let Some(c) = c {
-                for j in 0..m {
-                    push(&mut ends, [c, self.outer(last, j), self.outer(last, j + 1)]);
+                // The lip's cap: strips from the last loop ring by ring,
+                // then the fan to the centre.
+                let mut from: Vec<u32> = (0..m).map(|j| self.outer(last, j)).collect();
+                if let (true, Some(dome)) = (last == self.nt, self.lip_dome) {
+                    for r in 0..lip_dome::LIP_DOME_RINGS as u32 {
+                        let ring: Vec<u32> = (0..m).map(|j| dome + r * m + j).collect();
+                        for j in 0..m as usize {
+                            let k = (j + 1) % m as usize;
+                            push(&mut ends, [ring[j], from[j], from[k]]);
+                            push(&mut ends, [ring[j], from[k], ring[k]]);
+                        }
+                        from = ring;
+                    }
+                }
+                for j in 0..m as usize {
+                    push(&mut ends, [c, from[j], from[(j + 1) % m as usize]]);
                 }
             }
         }

@@ -196,8 +196,8 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                     }
                     // The lip's bead stands in front of the lip's section
                     // by design (tests/geometry/lip.rs), the apex's dome
-                    // over the first loop.
-                    Sheet::LipBead | Sheet::ApexDome => {
+                    // over the first loop, a solid lip's cap over the last.
+                    Sheet::LipBead | Sheet::ApexDome | Sheet::LipDome => {
                         bead += 1;
                         continue;
                     }
@@ -212,7 +212,9 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
         }
         assert_eq!(checked + bead + rounded, params.len(), "{name}");
         assert!(
-            bead <= (shellprint::mesh::LIP_BEAD_POINTS + shellprint::mesh::APEX_DOME_RINGS)
+            bead <= (shellprint::mesh::LIP_BEAD_POINTS
+                + shellprint::mesh::APEX_DOME_RINGS
+                + shellprint::mesh::LIP_DOME_RINGS)
                 * solid.loop_len,
             "{name}: {bead} bead vertices"
         );

@@ -72,7 +72,7 @@ pub fn assert_closed_sphere(name: &str, solid: &Solid) {
 }
 
 /// What the mesh adds beyond the two sections the solid ends at (the lip's
-/// bead, the apex's dome): (volume, allowance). Where an end's wall loops
+/// bead, a solid lip's cap, the apex's dome): (volume, allowance). Where an end's wall loops
 /// lie in a plane (within a micrometre), the volume between the triangles
 /// whose corners all lie on that end (its loops, or the bead or the cap
 /// made over them) and the plane, by the divergence theorem from a point
@@ -94,7 +94,7 @@ fn added_beyond_the_end_sections(solid: &Solid) -> (f64, f64) {
     };
     let (mut volume, mut allowance) = (0.0, 0.0);
     for (theta, made) in [
-        (t1, &[Sheet::LipBead][..]),
+        (t1, &[Sheet::LipBead, Sheet::LipDome, Sheet::LipCap][..]),
         (t0, &[Sheet::ApexDome, Sheet::ApexCap][..]),
     ] {
         let rim: Vec<DVec3> = (0..mesh.positions.len())
