@@ -332,23 +332,13 @@ impl Assembly<'_> {
                 push(&mut ends, [o0, n0, n1]);
             }
         } else if let Some(c) = start_fan {
-            // The apex's dome: strips from the first loop ring by ring,
-            // then the fan to the centre.
-            let mut from: Vec<u32> = (0..m).map(|j| self.outer(first, j)).collect();
-            if let (0, Some(dome)) = (first, self.apex_dome) {
-                for r in 0..lip::APEX_DOME_RINGS as u32 {
-                    let ring: Vec<u32> = (0..m).map(|j| dome + r * m + j).collect();
-                    for j in 0..m as usize {
-                        let k = (j + 1) % m as usize;
-                        push(&mut ends, [ring[j], from[k], from[j]]);
-                        push(&mut ends, [ring[j], ring[k], from[k]]);
-                    }
-                    from = ring;
-                }
-            }
-            for j in 0..m as usize {
-                push(&mut ends, [c, from[(j + 1) % m as usize], from[j]]);
-            }
+            // The apex's dome (facing back), or a cut's flat fan.
+            let rim: Vec<u32> = (0..m).map(|j| self.outer(first, j)).collect();
+            let dome = self
+                .apex_dome
+                .filter(|_| first == 0)
+                .map(|d| (d, lip::APEX_DOME_RINGS as u32));
+            cap_over_rings(rim, dome, c, true, &mut ends);
         }
         // The inner cap where the cavity starts, unless a cut's band at
         // that very row closes it.
@@ -381,23 +371,13 @@ impl Assembly<'_> {
                 range.last_centre
             };
             if let Some(c) = c {
-                // The lip's cap: strips from the last loop ring by ring,
-                // then the fan to the centre.
-                let mut from: Vec<u32> = (0..m).map(|j| self.outer(last, j)).collect();
-                if let (true, Some(dome)) = (last == self.nt, self.lip_dome) {
-                    for r in 0..lip_dome::LIP_DOME_RINGS as u32 {
-                        let ring: Vec<u32> = (0..m).map(|j| dome + r * m + j).collect();
-                        for j in 0..m as usize {
-                            let k = (j + 1) % m as usize;
-                            push(&mut ends, [ring[j], from[j], from[k]]);
-                            push(&mut ends, [ring[j], from[k], ring[k]]);
-                        }
-                        from = ring;
-                    }
-                }
-                for j in 0..m as usize {
-                    push(&mut ends, [c, from[j], from[(j + 1) % m as usize]]);
-                }
+                // The lip's cap (facing on), or a cut's flat fan.
+                let rim: Vec<u32> = (0..m).map(|j| self.outer(last, j)).collect();
+                let dome = self
+                    .lip_dome
+                    .filter(|_| last == self.nt)
+                    .map(|d| (d, lip_dome::LIP_DOME_RINGS as u32));
+                cap_over_rings(rim, dome, c, false, &mut ends);
             }
         }
         strips.push(ends);
@@ -407,6 +387,36 @@ impl Assembly<'_> {
             triangles.extend_from_slice(&s);
         }
         triangles
+    }
+}
+
+/// Closes the loop `rim` at the vertex `centre`: strips from the rim ring by
+/// ring over `rings` (the first ring's index and how many, each as long as
+/// the rim), then a fan. Facing on along growth (the lip), or back (the
+/// apex).
+fn cap_over_rings(
+    rim: Vec<u32>,
+    rings: Option<(u32, u32)>,
+    centre: u32,
+    facing_back: bool,
+    out: &mut Vec<[u32; 3]>,
+) {
+    let m = rim.len();
+    let mut put = |[a, b, c]: [u32; 3]| push(out, if facing_back { [a, c, b] } else { [a, b, c] });
+    let mut from = rim;
+    if let Some((first, count)) = rings {
+        for r in 0..count {
+            let ring: Vec<u32> = (0..m as u32).map(|j| first + r * m as u32 + j).collect();
+            for j in 0..m {
+                let k = (j + 1) % m;
+                put([ring[j], from[j], from[k]]);
+                put([ring[j], from[k], ring[k]]);
+            }
+            from = ring;
+        }
+    }
+    for j in 0..m {
+        put([centre, from[j], from[(j + 1) % m]]);
     }
 }
 

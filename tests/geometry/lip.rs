@@ -139,16 +139,13 @@ fn no_edge_of_nautiluss_lip_is_acute_at_the_chords_ends() {
     assert_round_lip("nautilus", "sandstone-cjp");
 }
 
-/// The least angle along the edges of the apex cap of `preset` made for
-/// `profile`: where its dome meets the wall (its first loop), between the
-/// dome's rings and at its centre, and how many edges were measured. The
-/// cap is the triangles with a corner on the dome or at its centre; the
-/// first loop is the outer wall's at the apex's θ.
-fn least_apex_angle(preset: &str, profile: &str) -> (f64, usize) {
+/// The least angle along the edges of the triangles of `preset` made for
+/// `profile` that have a corner on one of `sheets`, and how many edges.
+fn least_cap_angle(preset: &str, profile: &str, sheets: &[Sheet]) -> (f64, usize) {
     let solid = made_for(preset, profile);
     let mesh = &solid.mesh;
     let params = mesh.attributes.params.as_ref().unwrap();
-    let cap = |v: u32| matches!(params[v as usize].sheet, Sheet::ApexDome | Sheet::ApexCap);
+    let cap = |v: u32| sheets.contains(&params[v as usize].sheet);
     let on_cap = |t: usize| mesh.triangles[t].iter().any(|&v| cap(v));
     let edges = edge_triangles(mesh);
     let angles: Vec<f64> = edges
@@ -162,6 +159,12 @@ fn least_apex_angle(preset: &str, profile: &str) -> (f64, usize) {
         angles.iter().copied().fold(f64::INFINITY, f64::min),
         angles.len(),
     )
+}
+
+/// The least angle along the edges of the apex cap: where its dome meets
+/// the wall (its first loop), between the dome's rings and at its centre.
+fn least_apex_angle(preset: &str, profile: &str) -> (f64, usize) {
+    least_cap_angle(preset, profile, &[Sheet::ApexDome, Sheet::ApexCap])
 }
 
 /// Turritella's uncut apex for FDM, capped over its first loop: a flat cap
@@ -179,4 +182,18 @@ fn the_apex_cap_is_a_dome_with_no_sharp_edge() {
         least >= APEX_AT_LEAST,
         "an edge of the apex cap at {least:.2}°"
     );
+}
+
+/// Terebra for FDM is solid to its lip. Near the axis its wall runs back
+/// from the lip obliquely, and a flat fan met it at an acute edge (the
+/// written file's check: 3.4 mm² at 0.06 mm at the siphonal tip). The cap
+/// rises to meet it square, by up to 45°. Measured by this test: least
+/// angle 37.5° with the cap's rings kept flat, 61.2° with the rise.
+#[test]
+fn a_solid_lips_cap_meets_its_wall_at_no_sharp_edge() {
+    let (least, edges) =
+        least_cap_angle("terebra", "fdm-pla-0.4", &[Sheet::LipDome, Sheet::LipCap]);
+    println!("terebra's lip cap: least angle {least:.2}° of {edges} edges");
+    assert!(edges > 200, "{edges}");
+    assert!(least >= 55.0, "an edge of the lip cap at {least:.2}°");
 }
