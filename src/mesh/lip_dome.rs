@@ -42,6 +42,8 @@ fn lift(u: f64) -> f64 {
     u * (1.0 - u) * (1.0 - u)
 }
 const MAX_LIFT: f64 = 4.0 / 27.0;
+/// Columns on each side over which a column's rise is spread.
+const SPREAD_COLUMNS: usize = 4;
 
 /// The rings (ring by ring, `last.len()` points each) of the cap over the
 /// loop `last`, whose wall arrives from the loop `previous` (the row
@@ -69,26 +71,49 @@ pub(crate) fn lip_dome_rings(
     } else {
         plane
     };
+    // Each column's lift at a third of the way in, per 4/27: the height it
+    // needs to leave its rim square to the wall.
+    let lengths: Vec<f64> = last.iter().map(|p| p.distance(centre)).collect();
+    let needed: Vec<f64> = (0..m)
+        .map(|j| {
+            let to_centre = centre - last[j];
+            let wall = (last[j] - previous[j]).normalize_or_zero();
+            // Square to the wall, as near the centre's way as that allows:
+            // it rises out of the plane where the flat fan's edge would be
+            // acute.
+            let square = (to_centre - to_centre.dot(wall) * wall).normalize_or_zero();
+            let rise = square.dot(plane);
+            let run = (square - rise * plane).length();
+            if rise > 0.0 && run > 0.0 {
+                (rise / run).min(MAX_RISE_TAN) * lengths[j]
+            } else {
+                0.0
+            }
+            .min(max_height / MAX_LIFT)
+        })
+        .collect();
+    // Spread along the rim (the most within a few columns, then their
+    // mean), so that the cap does not step from a rising column to a flat
+    // one beside it: a ridge across the cap from the siphonal tip, seen in
+    // terebra's preview. A rising column keeps its own height.
+    let spread = |values: &[f64], pick: &dyn Fn(&mut dyn Iterator<Item = f64>) -> f64| {
+        let w = SPREAD_COLUMNS.min((m.saturating_sub(1)) / 2) as isize;
+        (0..m as isize)
+            .map(|j| pick(&mut (-w..=w).map(|d| values[(j + d).rem_euclid(m as isize) as usize])))
+            .collect::<Vec<f64>>()
+    };
+    let widest = spread(&needed, &|it| it.fold(0.0, f64::max));
+    let height = spread(&widest, &|it| {
+        let (sum, n) = it.fold((0.0, 0.0), |(s, n), v| (s + v, n + 1.0));
+        sum / n
+    });
     let mut rings = vec![DVec3::ZERO; LIP_DOME_RINGS * m];
     for j in 0..m {
         let p = last[j];
         let to_centre = centre - p;
-        let length = to_centre.length();
-        let wall = (p - previous[j]).normalize_or_zero();
-        // Square to the wall, as near the centre's way as that allows: it
-        // rises out of the plane where the flat fan's edge would be acute.
-        let square = (to_centre - to_centre.dot(wall) * wall).normalize_or_zero();
-        let rise = square.dot(plane);
-        let run = (square - rise * plane).length();
-        let slope = if rise > 0.0 && run > 0.0 {
-            (rise / run)
-                .min(MAX_RISE_TAN)
-                .min(max_height / (MAX_LIFT * length).max(f64::MIN_POSITIVE))
-        } else {
-            0.0
-        };
+        let lifted = height[j].min(MAX_RISE_TAN * lengths[j]);
         for (r, &u) in RING_AT.iter().enumerate() {
-            rings[r * m + j] = p + to_centre * u + plane * (slope * length * lift(u));
+            rings[r * m + j] = p + to_centre * u + plane * (lifted * lift(u));
         }
     }
     rings
@@ -132,7 +157,7 @@ mod tests {
         let t = lean_deg.to_radians().tan();
         let previous = last
             .iter()
-            .map(|p| *p * (1.0 - t / 5.0) - DVec3::Z)
+            .map(|p| (p.truncate() * (1.0 - t / 5.0)).extend(p.z - 1.0))
             .collect();
         (last, previous)
     }
@@ -167,5 +192,29 @@ mod tests {
         let (last, previous) = leaning(-30.0);
         let rings = lip_dome_rings(&last, &previous, DVec3::new(0.0, 0.0, 2.0), 20.0);
         assert!(rings.iter().all(|q| (q.z - 2.0).abs() < 1e-12));
+    }
+
+    #[test]
+    fn one_rising_column_keeps_its_height_and_its_neighbours_ramp_down_to_it() {
+        // Only column 0's wall leans out (by 30°); the others run square.
+        let last = square_loop(2.0);
+        let mut previous = square_loop(1.0);
+        let t = 30f64.to_radians().tan();
+        previous[0] = DVec3::new(5.0 - t, 0.0, 1.0);
+        let centre = DVec3::new(0.0, 0.0, 2.0);
+        let rings = lip_dome_rings(&last, &previous, centre, 20.0);
+        // A third of the way in (between rings 2 and 3 of 5, so ring 2 at
+        // u = 0.25): lift per column.
+        let h: Vec<f64> = (0..16).map(|j| rings[2 * 16 + j].z - 2.0).collect();
+        let own = t * 5.0 * 0.25 * 0.75 * 0.75;
+        assert!((h[0] - own).abs() < 1e-9, "{} against {own}", h[0]);
+        for d in 1..=8 {
+            let (a, b) = (h[d], h[(16 - d) % 16]);
+            assert!((a - b).abs() < 1e-9, "not symmetric at {d}: {a} {b}");
+            assert!(a <= h[d - 1] + 1e-12, "rises again at {d}: {h:?}");
+        }
+        // Spread over 4 columns each side twice: half way round the loop
+        // the lift is a quarter of the rising column's.
+        assert!(h[1] > 0.0 && h[8] < 0.25 * h[0] + 1e-9, "{h:?}");
     }
 }

@@ -188,7 +188,8 @@ fn the_apex_cap_is_a_dome_with_no_sharp_edge() {
 /// from the lip obliquely, and a flat fan met it at an acute edge (the
 /// written file's check: 3.4 mm² at 0.06 mm at the siphonal tip). The cap
 /// rises to meet it square, by up to 45°. Measured by this test: least
-/// angle 37.5° with the cap's rings kept flat, 61.2° with the rise.
+/// angle 37.5° with the cap's rings kept flat, 65.0° with the rise (61.2°
+/// before the rise was spread along the rim).
 #[test]
 fn a_solid_lips_cap_meets_its_wall_at_no_sharp_edge() {
     let (least, edges) =
