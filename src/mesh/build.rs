@@ -190,6 +190,16 @@ fn rows_at_tolerance(body: &ShellBody, opts: &TessellationOptions) -> Result<Bod
     })
 }
 
+/// The s a lip column stands for: a chord column's λ as the aperture's s
+/// (s-end at λ = 0), an arc column's own.
+fn column_s(body: &ShellBody, rim: VertexParam) -> f64 {
+    let (s0, s1) = body.outer().s_range();
+    match rim.sheet {
+        Sheet::OuterChord => s1 + rim.s * (s0 - s1),
+        _ => rim.s,
+    }
+}
+
 /// The rows as one closed solid: strips between rows, caps at the apex and
 /// where the cavity starts (or at the lip), placed on the bed.
 fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
@@ -270,24 +280,21 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     // (`lip_dome`).
     let lip_dome = (start_row.is_none() && nt > 0).then(|| {
         let base = vertices.len() as u32;
-        let loop_at = |i: usize| vertices.positions[i * m..(i + 1) * m].to_vec();
-        let centre = vertices.positions[end_centre as usize];
-        let rings =
-            lip_dome::lip_dome_rings(&loop_at(nt), &loop_at(nt - 1), centre, body.thickness_mm());
-        let (s0, s1) = body.outer().s_range();
+        let loops = &vertices.positions[(nt - 1) * m..(nt + 1) * m];
+        let rings = lip_dome::lip_dome_rings(
+            &loops[m..],
+            &loops[..m],
+            vertices.positions[end_centre as usize],
+            body.section(t1).plane_normal,
+            body.thickness_mm(),
+        );
         for (k, p) in rings.into_iter().enumerate() {
-            let rim = vertices.params[nt * m + k % m];
-            // A chord column's λ, as the s it stands for (s-end at λ = 0).
-            let s = match rim.sheet {
-                Sheet::OuterChord => s1 + rim.s * (s0 - s1),
-                _ => rim.s,
-            };
             vertices.push(&RowVertex {
                 p,
                 n: DVec3::ZERO,
                 param: VertexParam {
                     sheet: Sheet::LipDome,
-                    s,
+                    s: column_s(body, vertices.params[nt * m + k % m]),
                     theta: t1,
                 },
             });
@@ -312,14 +319,8 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
     // The lip's band is a round bead, so no edge of it is acute (`lip`).
     if let Some(bead) = assembly.lip_bead_points(&vertices.positions, body.thickness_mm()) {
         assembly.lip_bead = Some(vertices.len() as u32);
-        let (s0, s1) = body.outer().s_range();
         for (j, points) in bead.into_iter().enumerate() {
-            let outer = vertices.params[nt * m + j];
-            // A chord column's λ, as the s it stands for (s-end at λ = 0).
-            let s = match outer.sheet {
-                Sheet::OuterChord => s1 + outer.s * (s0 - s1),
-                _ => outer.s,
-            };
+            let s = column_s(body, vertices.params[nt * m + j]);
             for p in points {
                 vertices.push(&RowVertex {
                     p,

@@ -14,12 +14,14 @@
 //! flat fan would meet it at an acute edge: it rises out of the plane by
 //! the wall's lean and comes back into it at the centre. The cap stays a
 //! height field over the flat fan (each column keeps the fan's line in the
-//! plane), so its rings cannot cross each other, and it stands at most half a
-//! wall in front of the plane, so it cannot reach far into what lies in
-//! front of the lip (a bulge of a quarter of the way to the centre crossed
-//! the wall half a turn back on conus, where the aperture reaches across
-//! the axis). Its rings lie close to the rim first, so the rim's triangles
-//! on the cap are about as wide as the wall's last row.
+//! plane), so its rings cannot cross each other, and it stands at most half
+//! a wall in front of the plane, so it cannot reach far into what lies in
+//! front of the lip (a first version, its columns bent out of the fan's
+//! lines towards the wall's square and rising by up to 60°, made conus's
+//! last piece on sandstone-cjp cross itself: 47 pairs, fusion refused). Its
+//! rings lie
+//! close to the rim first, so the rim's triangles on the cap are about as
+//! wide as the wall's last row.
 
 use glam::DVec3;
 
@@ -31,7 +33,8 @@ pub const LIP_DOME_RINGS: usize = RING_AT.len();
 /// The steepest a column leaves its rim (tan 45°): walls leaning further
 /// meet it at an edge of less than 90° (measured over terebra, achatina,
 /// ancilla, oliva and conus on four profiles: tan 60° and a whole wall's
-/// height left oliva on sandstone-cjp 52 mm² thin, against 16 mm² here).
+/// height left oliva on sandstone-cjp 52 mm² thin, against 16 mm² at
+/// tan 45° and half a wall, 13 mm² with the rise spread along the rim).
 const MAX_RISE_TAN: f64 = 1.0;
 /// The most the cap stands in front of the plane, in walls.
 const MAX_HEIGHT_OF_WALL: f64 = 0.5;
@@ -47,29 +50,23 @@ const SPREAD_COLUMNS: usize = 4;
 
 /// The rings (ring by ring, `last.len()` points each) of the cap over the
 /// loop `last`, whose wall arrives from the loop `previous` (the row
-/// before, column by column), closing at `centre` (in the loop's plane),
-/// for a wall `wall_mm` thick.
+/// before, column by column), closing at `centre` in the loop's plane (of
+/// unit normal `plane_normal`, either way), for a wall `wall_mm` thick.
 pub(crate) fn lip_dome_rings(
     last: &[DVec3],
     previous: &[DVec3],
     centre: DVec3,
+    plane_normal: DVec3,
     wall_mm: f64,
 ) -> Vec<DVec3> {
     let max_height = MAX_HEIGHT_OF_WALL * wall_mm;
     let m = last.len();
-    // The aperture's plane, facing on (out of the solid): Newell's normal,
-    // turned the way the wall runs.
-    let mut plane = DVec3::ZERO;
-    for j in 0..m {
-        let (a, b) = (last[j] - centre, last[(j + 1) % m] - centre);
-        plane += a.cross(b);
-    }
+    // The plane's normal facing on (out of the solid), the way the wall runs.
     let onward: DVec3 = last.iter().zip(previous).map(|(l, p)| *l - *p).sum();
-    let plane = plane.normalize_or_zero();
-    let plane = if plane.dot(onward) < 0.0 {
-        -plane
+    let plane = if plane_normal.dot(onward) < 0.0 {
+        -plane_normal
     } else {
-        plane
+        plane_normal
     };
     // Each column's lift at a third of the way in, per 4/27: the height it
     // needs to leave its rim square to the wall.
@@ -96,17 +93,18 @@ pub(crate) fn lip_dome_rings(
     // mean), so that the cap does not step from a rising column to a flat
     // one beside it: a ridge across the cap from the siphonal tip, seen in
     // terebra's preview. A rising column keeps its own height.
-    let spread = |values: &[f64], pick: &dyn Fn(&mut dyn Iterator<Item = f64>) -> f64| {
-        let w = SPREAD_COLUMNS.min((m.saturating_sub(1)) / 2) as isize;
-        (0..m as isize)
-            .map(|j| pick(&mut (-w..=w).map(|d| values[(j + d).rem_euclid(m as isize) as usize])))
-            .collect::<Vec<f64>>()
+    let w = SPREAD_COLUMNS.min(m.saturating_sub(1) / 2) as isize;
+    let around = |values: &[f64], j: usize| -> Vec<f64> {
+        (-w..=w)
+            .map(|d| values[(j as isize + d).rem_euclid(m as isize) as usize])
+            .collect()
     };
-    let widest = spread(&needed, &|it| it.fold(0.0, f64::max));
-    let height = spread(&widest, &|it| {
-        let (sum, n) = it.fold((0.0, 0.0), |(s, n), v| (s + v, n + 1.0));
-        sum / n
-    });
+    let widest: Vec<f64> = (0..m)
+        .map(|j| around(&needed, j).into_iter().fold(0.0, f64::max))
+        .collect();
+    let height: Vec<f64> = (0..m)
+        .map(|j| around(&widest, j).iter().sum::<f64>() / (2 * w + 1) as f64)
+        .collect();
     let mut rings = vec![DVec3::ZERO; LIP_DOME_RINGS * m];
     for j in 0..m {
         let p = last[j];
@@ -136,7 +134,7 @@ mod tests {
     fn a_wall_square_to_the_plane_gets_a_flat_cap() {
         let (last, previous) = (square_loop(2.0), square_loop(1.0));
         let centre = DVec3::new(0.0, 0.0, 2.0);
-        let rings = lip_dome_rings(&last, &previous, centre, 20.0);
+        let rings = lip_dome_rings(&last, &previous, centre, DVec3::Z, 20.0);
         for (k, q) in rings.iter().enumerate() {
             assert!((q.z - 2.0).abs() < 1e-12, "{k}: {q}");
             let j = k % last.len();
@@ -166,17 +164,17 @@ mod tests {
     fn a_wall_leaning_out_meets_its_cap_square_one_leaning_in_a_flat_cap() {
         // Leaning out by 30°, a flat cap would meet the wall at 60°.
         let (last, previous) = leaning(30.0);
-        let rings = lip_dome_rings(&last, &previous, DVec3::new(0.0, 0.0, 2.0), 20.0);
+        let rings = lip_dome_rings(&last, &previous, DVec3::new(0.0, 0.0, 2.0), DVec3::Z, 20.0);
         for j in 0..16 {
             let wall = (last[j] - previous[j]).normalize();
             let leave = (rings[j] - last[j]).normalize();
             // The first ring is close to the rim, so its chord nearly
-            // follows the cubic's tangent there.
+            // follows the column's tangent there.
             assert!(leave.dot(wall).abs() < 0.05, "{j}: {}", leave.dot(wall));
             assert!(rings[j].z > 2.0, "{j}: {}", rings[j]);
         }
         // Over the flat fan's lines, and no higher than asked.
-        let low = lip_dome_rings(&last, &previous, DVec3::new(0.0, 0.0, 2.0), 0.2);
+        let low = lip_dome_rings(&last, &previous, DVec3::new(0.0, 0.0, 2.0), -DVec3::Z, 0.2);
         for (k, q) in low.iter().enumerate() {
             let j = k % 16;
             let flat = DVec3::new(q.x, q.y, 2.0);
@@ -190,7 +188,7 @@ mod tests {
         }
         // Leaning in, a flat cap meets it at 120° already.
         let (last, previous) = leaning(-30.0);
-        let rings = lip_dome_rings(&last, &previous, DVec3::new(0.0, 0.0, 2.0), 20.0);
+        let rings = lip_dome_rings(&last, &previous, DVec3::new(0.0, 0.0, 2.0), DVec3::Z, 20.0);
         assert!(rings.iter().all(|q| (q.z - 2.0).abs() < 1e-12));
     }
 
@@ -202,7 +200,7 @@ mod tests {
         let t = 30f64.to_radians().tan();
         previous[0] = DVec3::new(5.0 - t, 0.0, 1.0);
         let centre = DVec3::new(0.0, 0.0, 2.0);
-        let rings = lip_dome_rings(&last, &previous, centre, 20.0);
+        let rings = lip_dome_rings(&last, &previous, centre, DVec3::Z, 20.0);
         // A third of the way in (between rings 2 and 3 of 5, so ring 2 at
         // u = 0.25): lift per column.
         let h: Vec<f64> = (0..16).map(|j| rings[2 * 16 + j].z - 2.0).collect();

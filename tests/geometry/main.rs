@@ -72,10 +72,10 @@ pub fn assert_closed_sphere(name: &str, solid: &Solid) {
 }
 
 /// What the mesh adds beyond the two sections the solid ends at (the lip's
-/// bead, a solid lip's cap, the apex's dome): (volume, allowance). Where an end's wall loops
-/// lie in a plane (within a micrometre), the volume between the triangles
-/// whose corners all lie on that end (its loops, or the bead or the cap
-/// made over them) and the plane, by the divergence theorem from a point
+/// bead, a solid lip's cap, the apex's dome): (volume, allowance). Where an
+/// end's wall loops lie in a plane (within a micrometre), the volume between
+/// the triangles whose corners all lie on that end (its loops, or the bead
+/// or the cap made over them) and the plane, by the divergence theorem from a point
 /// in the plane, where the plane adds nothing. Where it does not, no volume
 /// but an allowance: the most a bead can add, a cross-section of
 /// (π/8 + tan 60° / 2) walls² along the outer loop.
