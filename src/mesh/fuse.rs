@@ -28,9 +28,10 @@ use std::collections::HashMap;
 pub const MAX_FUSE_TRIANGLES: usize = 4_000_000;
 
 /// Points of the union closer than this share of the solid's size are
-/// merged (1e-6: 0.1 µm on a 100 mm shell; single precision resolves
-/// about 0.005 µm there).
-const MERGE_REL: f64 = 1e-6;
+/// merged, by default (1e-6: 0.1 µm on a 100 mm shell; single precision
+/// resolves about 0.005 µm there). [`unite_pieces`] takes another where a
+/// union is made again.
+pub const MERGE_REL: f64 = 1e-6;
 
 /// The union and what it took.
 #[derive(Debug, Clone)]
@@ -105,8 +106,9 @@ pub fn unite_parts(mesh: &Mesh) -> Result<Fused> {
 /// union at a piece's vertex's position is that vertex; a new one (where
 /// whorls meet) is [`Sheet::Derived`], its (s, θ) interpolated by the
 /// boolean from the triangle it was made on, its normal the area-weighted
-/// one of its triangles.
-pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
+/// one of its triangles. Edges shorter than `merge_rel` of the solid's
+/// size are collapsed ([`MERGE_REL`] by default).
+pub fn unite_pieces(pieces: Vec<Mesh>, merge_rel: f64) -> Result<Mesh> {
     let n = pieces.len();
     let triangles_in: usize = pieces.iter().map(|p| p.triangles.len()).sum();
     if triangles_in > MAX_FUSE_TRIANGLES {
@@ -150,7 +152,7 @@ pub fn unite_pieces(pieces: Vec<Mesh>) -> Result<Mesh> {
             // overlap) it makes points a few nanometres apart, which a file's
             // single-precision coordinates would merge into non-manifold
             // edges (measured: 48 on nautilus). Far below any tolerance.
-            m.eps = m.eps.max(MERGE_REL * m.bb.scale());
+            m.eps = m.eps.max(merge_rel * m.bb.scale());
             Ok(m)
         })
         .collect::<Result<_>>()?;

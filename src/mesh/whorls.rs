@@ -5,14 +5,14 @@
 //! triangles cross in a few places, though every operand was clean
 //! (measured: achatina 64 pairs, tonna 4, with all pieces clean; Manifold's
 //! own issue #970 traces such cases to its edge-collapse pass). The
-//! union's crossings depend on where the cuts fall, so a crossing union is
-//! cut again a share of a piece further along, at most
-//! [`FUSION_ATTEMPTS`] times in all, and the cleanest union kept.
+//! union's crossings depend on where the cuts fall and on how short an
+//! edge the boolean collapses, so a crossing union is made again, at most
+//! [`ATTEMPTS`] times in all, and the cleanest kept.
 
 use crate::error::Result;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::columella::{self, Columella};
-use crate::mesh::fuse::unite_pieces;
+use crate::mesh::fuse::{MERGE_REL, unite_pieces};
 use crate::mesh::io::ply::write_ply;
 use crate::mesh::pieces::{Cut, CutPlan, crossing_pairs, cut_for_fusion};
 use crate::mesh::strips::Assembly;
@@ -24,9 +24,19 @@ use glam::DVec3;
 /// reach into itself, and whorls overlap a whorl apart, so a piece spans
 /// less than one.
 const PIECES_PER_WHORL: f64 = 2.0;
-/// Cuts tried in all when the union comes back crossing itself (each
-/// attempt costs a whole union).
-const FUSION_ATTEMPTS: usize = 3;
+/// The unions tried in turn while the union comes back crossing itself
+/// (each costs a whole union): the cuts' phase (a share of a piece further
+/// along) and the edge length the boolean collapses (a share of the
+/// solid's size). The second is the first again with shorter edges kept
+/// longer: measured, oliva on resin-msla kept 2 crossing pairs at every
+/// phase with 1e-6, none with 3e-6; nautilus on resin-msla kept 3 with 3e-6
+/// and none with 1e-6, so neither is the better first.
+const ATTEMPTS: [(f64, f64); 4] = [
+    (0.0, MERGE_REL),
+    (0.0, 3.0 * MERGE_REL),
+    (1.0 / 3.0, MERGE_REL),
+    (2.0 / 3.0, MERGE_REL),
+];
 /// A directory to write the first union's operands to, one PLY a piece:
 /// for timing the boolean against another on the very same input
 /// (BENCHMARKS.md, `scripts/bench_fusion_vs_manifold.sh`). Unset in normal use.
@@ -81,9 +91,8 @@ pub(crate) fn fuse_whorls(
     let mut first_crossing = 0;
     let mut attempts = 0;
     let mut boolean_s = 0.0;
-    for attempt in 0..FUSION_ATTEMPTS {
+    for (attempt, &(phase, merge_rel)) in ATTEMPTS.iter().enumerate() {
         attempts = attempt + 1;
-        let phase = attempt as f64 / FUSION_ATTEMPTS as f64;
         let plan = cut_plan(mesh, body, rows, phase);
         let mut pieces = match cut_for_fusion(mesh, rows.assembly, &plan, body.sigma() < 0.0) {
             Cut::Pieces(pieces) => pieces,
@@ -134,7 +143,7 @@ pub(crate) fn fuse_whorls(
             write_pieces_if_asked(&pieces)?;
         }
         let boolean_clock = std::time::Instant::now();
-        let united = unite_pieces(pieces)?;
+        let united = unite_pieces(pieces, merge_rel)?;
         boolean_s += boolean_clock.elapsed().as_secs_f64();
         let crossing = crossing_pairs(&united, &Bvh::build(&united));
         if attempt == 0 {
@@ -160,11 +169,11 @@ pub(crate) fn fuse_whorls(
     let retried = match (attempts, crossing) {
         (1, _) => String::new(),
         (_, 0) => format!(
-            " (cut {} times: the boolean's first union crossed itself in {first_crossing} triangle pairs)",
+            " (united {} times: the boolean's first union crossed itself in {first_crossing} triangle pairs)",
             attempts
         ),
         (_, k) => format!(
-            " (cut {attempts} times; the best union still crosses itself in {k} triangle pairs, first {first_crossing}: a limitation of the boolean on this shell)"
+            " (united {attempts} times; the best union still crosses itself in {k} triangle pairs, first {first_crossing}: a limitation of the boolean on this shell)"
         ),
     };
     let note = format!(
