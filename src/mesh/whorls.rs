@@ -27,8 +27,8 @@ const PIECES_PER_WHORL: f64 = 2.0;
 /// The unions tried in turn while the union comes back crossing itself
 /// (each costs a whole union): the cuts' phase (a share of a piece further
 /// along) and the edge length the boolean collapses (a share of the
-/// solid's size). The second is the first again with shorter edges kept
-/// longer: measured, oliva on resin-msla kept 2 crossing pairs at every
+/// solid's size). The second is the first again, collapsing edges up to
+/// three times as long: measured, oliva on resin-msla kept 2 crossing pairs at every
 /// phase with 1e-6, none with 3e-6; nautilus on resin-msla kept 3 with 3e-6
 /// and none with 1e-6, so neither is the better first.
 const ATTEMPTS: [(f64, f64); 4] = [
