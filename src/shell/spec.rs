@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::pattern::SurfacePattern;
 use crate::shell::models::aperture::SplineAperture;
-use crate::shell::models::clearance::hold_off_axis;
+use crate::shell::models::clearance::{FoldLine, hold_off_axis};
 use crate::shell::models::cortie::{Cortie, CortieAngles};
 use crate::shell::models::curve::{Circle, Ellipse, GeneratingCurve, Transformed};
 use crate::shell::models::nodules::{Nodules, TorusRidges};
@@ -612,9 +612,10 @@ impl ShellSpec {
                         (c.s_deg[0].to_radians(), c.s_deg[1].to_radians()),
                     )),
                 };
-                // A coiled shell's open curve is held off the coiling axis
-                // where it would reach it (see `clearance`): such a section
-                // sweeps through itself. A limpet of part of a turn
+                // A coiled shell's open curve is held off the line its
+                // plane folds about as it grows (the coiling axis, in a plane
+                // through it) where it would reach it (see `clearance`): such
+                // a section sweeps through itself. A limpet of part of a turn
                 // (diodora, patella) spans its axis by design, and a closed
                 // curve crossing it (precious-wentletrap) would have a whole
                 // arc flattened under its ribs: both stay as modelled.
@@ -640,12 +641,20 @@ impl ShellSpec {
                     curve
                 };
                 let curve = if coiled && !curve.closed() {
-                    let (held, what) = hold_off_axis(
-                        curve,
-                        c.distance * c.beta_deg.to_radians().sin(),
-                        c.omega_deg.to_radians().cos(),
-                        c.mu_deg.to_radians().cos(),
+                    let fold = FoldLine::cortie(
+                        c.distance,
+                        c.alpha_deg.to_radians(),
+                        c.beta_deg.to_radians(),
+                        c.mu_deg.to_radians(),
+                        c.omega_deg.to_radians(),
                     );
+                    let radial = FoldLine {
+                        offset: c.distance * c.beta_deg.to_radians().sin(),
+                        dx: c.omega_deg.to_radians().cos(),
+                        dy: 0.0,
+                    };
+                    let (held, what) =
+                        hold_off_axis(curve, &[fold, radial], c.mu_deg.to_radians().cos());
                     notes.extend(what);
                     held
                 } else {

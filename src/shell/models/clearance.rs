@@ -9,9 +9,18 @@
 //! of such a shell is a solid a boolean can take, so none of it fuses. A
 //! real shell's columella stands at the axis, not across it.
 //!
-//! So the curve is kept at least `clear` from the axis in its radial
-//! coordinate u (distance from the axis in the section's rotating frame,
-//! u = A sin β + X cos Ω). Where an open curve reaches the axis (touches
+//! What folds is not always the axis. A section's points move, as θ grows,
+//! by a rotation about the axis and a scaling about the apex; where that
+//! motion lies in the section's own plane the sweep turns back through
+//! itself. In a plane through the axis (μ = Ω = 0) that is the axis itself;
+//! a tilted plane (μ or Ω ≠ 0) folds along another line of the plane
+//! ([`FoldLine`]), and natalina's aperture, which keeps 12% of its height
+//! from the axis, reaches 9% across its fold line: every piece of it crossed
+//! itself.
+//!
+//! So the curve is kept at least `clear` from the fold line, in the
+//! coordinate u = the in-plane distance from it (in a plane through the
+//! axis the radial coordinate, u = A sin β + X). Where an open curve reaches the axis (touches
 //! or crosses it) only near an end (its columellar end: tonna, conus), the
 //! curve is trimmed there, at the s where u = clear, and the chord closes
 //! it from that point: the rest of the surface stays exactly as modelled.
@@ -27,6 +36,61 @@
 //! folded its inner wall.)
 
 use super::curve::{CurveJet, GeneratingCurve};
+
+/// The line of a Cortie section's plane about which growth folds the
+/// sweep, as the in-plane distance of the curve's point (X, Y) from it:
+/// u = offset + dx·X + dy·Y (model units; the sign says the side).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FoldLine {
+    pub offset: f64,
+    pub dx: f64,
+    pub dy: f64,
+}
+
+impl FoldLine {
+    /// For a plane through the axis: u = offset + X, the radial coordinate.
+    pub fn radial(offset: f64) -> FoldLine {
+        FoldLine {
+            offset,
+            dx: 1.0,
+            dy: 0.0,
+        }
+    }
+
+    /// For Cortie's section at θ = 0 (angles in radians, `distance` A):
+    /// p(X, Y) = (A sin β + X cos Ω, −X sin Ω − Y sin μ, −A cos β + Y cos μ),
+    /// moving per radian of θ by v = −ẑ × p + p·cot α (the rotation and the
+    /// growth; mirroring x mirrors the fold with it). The fold is where
+    /// v·n = 0, n the plane's normal: v·n is affine in (X, Y); divided by
+    /// its gradient's length in the plane (whose X and Y axes meet at
+    /// cos⁻¹(sin Ω sin μ)) it is the distance from the line.
+    pub fn cortie(distance: f64, alpha: f64, beta: f64, mu: f64, omega: f64) -> FoldLine {
+        let (sb, cb) = beta.sin_cos();
+        let (sm, cm) = mu.sin_cos();
+        let (so, co) = omega.sin_cos();
+        let k = alpha.cos() / alpha.sin();
+        let a = distance;
+        // v·n with n = e_X × e_Y = (−sin Ω cos μ, −cos Ω cos μ, −cos Ω sin μ).
+        let gx = cm;
+        let gy = cm * sm * so;
+        let g0 = cm * a * sb * co + k * a * (cb * co * sm - sb * so * cm);
+        // The gradient as a vector c = p·e_X + q·e_Y of the plane:
+        // c·e_X = gx, c·e_Y = gy, with e_X·e_Y = sin Ω sin μ.
+        let e = so * sm;
+        let det = 1.0 - e * e;
+        let (p, q) = ((gx - e * gy) / det, (gy - e * gx) / det);
+        let norm = (p * gx + q * gy).sqrt();
+        FoldLine {
+            offset: g0 / norm,
+            dx: gx / norm,
+            dy: gy / norm,
+        }
+    }
+
+    fn u(&self, x: f64, y: f64) -> f64 {
+        self.offset + self.dx * x + self.dy * y
+    }
+}
 
 /// An open curve with its s-range shortened (its ends trimmed).
 pub struct Trimmed<C> {
@@ -49,22 +113,41 @@ impl<C: GeneratingCurve> GeneratingCurve for Trimmed<C> {
 /// Bisection steps for a trim's s (to 2⁻⁶⁰ of a sample interval).
 const TRIM_STEPS: usize = 60;
 
-/// Holds an open curve off the axis (see the module): trimmed where only its
-/// ends come near, held by the soft maximum where the rest does, given back
-/// untouched where it keeps [`HOLD_WITHIN_OF_HEIGHT`] of its height from the
-/// axis. `cos_mu` projects Y onto the axis (for the aperture's height).
-/// Returns the curve and what was done, for the summary.
+/// Holds an open curve off the first of `lines` it comes near (the last is
+/// the axis's own; see the module): trimmed where only its ends come near, held by the soft maximum
+/// where the rest does, given back untouched where it keeps
+/// [`HOLD_WITHIN_OF_HEIGHT`] of its height from every line. `cos_mu`
+/// projects Y onto the axis (for the aperture's height). Returns the curve
+/// and what was done, for the summary.
+///
+/// A Cortie shell passes its fold line, then its radial line (the axis's
+/// trace in the rotating frame, u = A sin β + X cos Ω): the two are one in
+/// a plane through the axis; in a tilted one, tonna's columellar end lies
+/// on the axis but 1.7% of its height from its fold line, and trimmed at
+/// the axis its first piece crossed itself in 3 triangle pairs, untrimmed
+/// in 7.
 pub fn hold_off_axis(
     curve: Box<dyn GeneratingCurve>,
-    offset: f64,
-    cos_omega: f64,
+    lines: &[FoldLine],
     cos_mu: f64,
 ) -> (Box<dyn GeneratingCurve>, Option<String>) {
-    let Some(reach) = Reach::of(curve.as_ref(), offset, cos_omega, cos_mu) else {
+    let Some((fold, reach)) = lines
+        .iter()
+        .find_map(|&line| Reach::of(curve.as_ref(), line, cos_mu).map(|r| (line, r)))
+    else {
         return (curve, None);
     };
+    let off_axis = Some(&fold) != lines.last();
+    let line = if off_axis {
+        "the line its tilted plane folds about as it grows"
+    } else {
+        "the coiling axis"
+    };
     let (s0, s1) = curve.s_range();
-    let v = |s: f64| reach.side * (offset + curve.eval(s, 0.0).x * cos_omega);
+    let v = |s: f64| {
+        let c = curve.eval(s, 0.0);
+        reach.side * fold.u(c.x, c.y)
+    };
     // The clear point between samples i (too near) and i + 1 (clear), or
     // the other way round.
     let root = |near: f64, far: f64| {
@@ -98,7 +181,7 @@ pub fn hold_off_axis(
             s1
         };
         let note = format!(
-            "aperture's columellar end trimmed where it comes within {:.0} % of its height of the coiling axis (s {:.1}°–{:.1}° of {:.1}°–{:.1}°; it reached {:.1} % {}): a section on the axis sweeps through itself",
+            "aperture's columellar end trimmed where it comes within {:.0} % of its height of {line} (s {:.1}°–{:.1}° of {:.1}°–{:.1}°; it reached {:.1} % {}): a section on it sweeps through itself",
             100.0 * CLEARANCE_OF_HEIGHT,
             lo.to_degrees(),
             hi.to_degrees(),
@@ -119,8 +202,8 @@ pub fn hold_off_axis(
             Some(note),
         );
     }
-    let held = AxisClearance::held(curve, offset, cos_omega, &reach);
-    let note = held.note();
+    let held = AxisClearance::held(curve, fold, &reach);
+    let note = held.note(line);
     (Box::new(held), Some(note))
 }
 
@@ -137,14 +220,14 @@ struct Reach {
 
 impl Reach {
     /// `None` when the curve keeps [`HOLD_WITHIN_OF_HEIGHT`] of its height
-    /// from the axis (or the geometry gives nothing to hold: no height,
-    /// Ω at 90° or more).
-    fn of(curve: &dyn GeneratingCurve, offset: f64, cos_omega: f64, cos_mu: f64) -> Option<Reach> {
+    /// from the fold line (or the geometry gives nothing to hold: no
+    /// height, a fold line that X does not cross).
+    fn of(curve: &dyn GeneratingCurve, fold: FoldLine, cos_mu: f64) -> Option<Reach> {
         let (s0, s1) = curve.s_range();
         let (mut u, mut z_lo, mut z_hi) = (Vec::new(), f64::INFINITY, f64::NEG_INFINITY);
         for i in 0..=SAMPLES {
             let c = curve.eval(s0 + (s1 - s0) * i as f64 / SAMPLES as f64, 0.0);
-            u.push(offset + c.x * cos_omega);
+            u.push(fold.u(c.x, c.y));
             z_lo = z_lo.min(c.y * cos_mu);
             z_hi = z_hi.max(c.y * cos_mu);
         }
@@ -158,7 +241,7 @@ impl Reach {
         let height = z_hi - z_lo;
         let clear = CLEARANCE_OF_HEIGHT * height;
         let near = least < HOLD_WITHIN_OF_HEIGHT * height;
-        (near && cos_omega > 0.0 && clear.is_finite() && clear > 0.0).then_some(Reach {
+        (near && fold.dx > 0.0 && clear.is_finite() && clear > 0.0).then_some(Reach {
             v,
             side,
             least,
@@ -184,22 +267,20 @@ pub const REACHES_OF_HEIGHT: f64 = 0.001;
 /// Samples of the curve when deciding whether it comes near the axis.
 const SAMPLES: usize = 1024;
 
-/// A generating curve whose radial coordinate is kept from the axis.
+/// A generating curve kept from its fold line, by moving X alone.
 pub struct AxisClearance<C> {
     pub curve: C,
-    /// A sin β: the curve's origin's distance from the axis.
-    pub offset: f64,
-    /// cos Ω: how X projects onto the radial direction.
-    pub cos_omega: f64,
-    /// Which side of the axis the curve lies on (+1, or −1 where u < 0
+    /// u, the distance from the fold line, in X and Y.
+    pub fold: FoldLine,
+    /// Which side of the line the curve lies on (+1, or −1 where u < 0
     /// over most of it: natalina's β = −40°).
     pub side: f64,
-    /// The least radial coordinate on that side (model units).
+    /// The least u on that side (model units).
     pub clear: f64,
     /// Half-width of the blend (model units).
     pub blend: f64,
-    /// The curve's least radial coordinate as modelled, on its side
-    /// (negative: past the axis).
+    /// The curve's least u as modelled, on its side (negative: past the
+    /// line).
     pub reach: f64,
 }
 
@@ -227,19 +308,18 @@ impl<C: GeneratingCurve> AxisClearance<C> {
     /// otherwise gives it back untouched (the tests' way in: the shell's
     /// model goes through [`hold_off_axis`], which trims where it can).
     #[cfg(test)]
-    pub fn around(curve: C, offset: f64, cos_omega: f64, cos_mu: f64) -> Result<Self, C> {
-        match Reach::of(&curve, offset, cos_omega, cos_mu) {
-            Some(reach) => Ok(AxisClearance::held(curve, offset, cos_omega, &reach)),
+    pub fn around(curve: C, fold: FoldLine, cos_mu: f64) -> Result<Self, C> {
+        match Reach::of(&curve, fold, cos_mu) {
+            Some(reach) => Ok(AxisClearance::held(curve, fold, &reach)),
             None => Err(curve),
         }
     }
 
     /// Held by the soft maximum at `reach`'s clearance (blend as wide).
-    fn held(curve: C, offset: f64, cos_omega: f64, reach: &Reach) -> Self {
+    fn held(curve: C, fold: FoldLine, reach: &Reach) -> Self {
         AxisClearance {
             curve,
-            offset,
-            cos_omega,
+            fold,
             side: reach.side,
             clear: reach.clear,
             blend: reach.clear,
@@ -250,10 +330,10 @@ impl<C: GeneratingCurve> AxisClearance<C> {
 
 impl<C> AxisClearance<C> {
     /// What holding the curve changed, for the summary.
-    pub fn note(&self) -> String {
+    pub fn note(&self, line: &str) -> String {
         let height = self.clear / CLEARANCE_OF_HEIGHT;
         format!(
-            "aperture's columellar end held {:.0} % of its height off the coiling axis (it reached {:.1} % {}): a section on the axis sweeps through itself",
+            "aperture's columellar end held {:.0} % of its height off {line} (it reached {:.1} % {}): a section on it sweeps through itself",
             100.0 * CLEARANCE_OF_HEIGHT,
             100.0 * self.reach.abs() / height,
             if self.reach < 0.0 {
@@ -268,22 +348,36 @@ impl<C> AxisClearance<C> {
 impl<C: GeneratingCurve> GeneratingCurve for AxisClearance<C> {
     fn eval2(&self, s: f64, theta: f64) -> CurveJet {
         let c = self.curve.eval2(s, theta);
+        let FoldLine { offset, dx, dy } = self.fold;
         // On the curve's side: v = side·u, held as ṽ = clear + blend·φ.
-        let v = self.side * (self.offset + c.x * self.cos_omega);
+        let v = self.side * (offset + dx * c.x + dy * c.y);
         if v >= self.clear + self.blend {
             return c;
         }
         let (f, f1, f2) = soft_max((v - self.clear) / self.blend);
-        // X̃ = (side·ṽ − A sin β) / cos Ω; dṽ/dv = φ′, d²ṽ/dv² = φ″ / blend,
-        // dv/dX = side·cos Ω: so dX̃/dX = φ′, d²X̃/dX² = side·cos Ω·φ″/blend.
-        let k2 = self.side * self.cos_omega * f2 / self.blend;
+        // X̃ = (side·ṽ − offset − dy·Y) / dx. With w = dx·X + dy·Y (so
+        // v = side·(offset + w)), dṽ/dv = φ′ and d²ṽ/dv² = φ″/blend:
+        // X̃′ = (φ′·w′ − dy·Y′)/dx, X̃″ = (side·φ″/blend·w′² + φ′·w″ − dy·Y″)/dx
+        // (and the mixed terms alike). With dy = 0 (a plane through the
+        // axis) only X's own derivatives scale, as they did before.
+        let w = |x: f64, y: f64| dx * x + dy * y;
+        let (ws, wt) = (w(c.dx_ds, c.dy_ds), w(c.dx_dtheta, c.dy_dtheta));
+        let k2 = self.side * f2 / self.blend;
+        let first = |wd: f64, yd: f64| (f1 * wd - dy * yd) / dx;
+        let second =
+            |wa: f64, wb: f64, wd2: f64, yd2: f64| (k2 * wa * wb + f1 * wd2 - dy * yd2) / dx;
         CurveJet {
-            x: (self.side * (self.clear + self.blend * f) - self.offset) / self.cos_omega,
-            dx_ds: f1 * c.dx_ds,
-            dx_dtheta: f1 * c.dx_dtheta,
-            dx_dss: k2 * c.dx_ds * c.dx_ds + f1 * c.dx_dss,
-            dx_dstheta: k2 * c.dx_ds * c.dx_dtheta + f1 * c.dx_dstheta,
-            dx_dthetatheta: k2 * c.dx_dtheta * c.dx_dtheta + f1 * c.dx_dthetatheta,
+            x: (self.side * (self.clear + self.blend * f) - offset - dy * c.y) / dx,
+            dx_ds: first(ws, c.dy_ds),
+            dx_dtheta: first(wt, c.dy_dtheta),
+            dx_dss: second(ws, ws, w(c.dx_dss, c.dy_dss), c.dy_dss),
+            dx_dstheta: second(ws, wt, w(c.dx_dstheta, c.dy_dstheta), c.dy_dstheta),
+            dx_dthetatheta: second(
+                wt,
+                wt,
+                w(c.dx_dthetatheta, c.dy_dthetatheta),
+                c.dy_dthetatheta,
+            ),
             ..c
         }
     }
@@ -335,7 +429,7 @@ mod tests {
             })
             .fold(f64::INFINITY, f64::min);
         assert!(raw_min < 0.0, "the raw curve crosses the axis: {raw_min}");
-        let Ok(held) = AxisClearance::around(raw, offset, 1.0, 1.0) else {
+        let Ok(held) = AxisClearance::around(raw, FoldLine::radial(offset), 1.0) else {
             panic!("conus's curve must be wrapped");
         };
         let h = 1e-5;
@@ -367,7 +461,7 @@ mod tests {
         let (a, b) = (58.0, 50.0);
         let range = ((-90f64).to_radians(), 60f64.to_radians());
         let curve: Box<dyn GeneratingCurve> = Box::new(Ellipse::new(a, b, 0.0, range));
-        let (held, note) = hold_off_axis(curve, 0.0, 1.0, 1.0);
+        let (held, note) = hold_off_axis(curve, &[FoldLine::radial(0.0)], 1.0);
         let note = note.expect("tonna's curve is held");
         assert!(note.contains("trimmed"), "{note}");
         let (s0, s1) = held.s_range();
@@ -384,22 +478,81 @@ mod tests {
         }
     }
 
+    /// The fold line is where the section's own motion (the Cortie surface's
+    /// analytic ∂p/∂θ) lies in its plane, and u is the in-plane distance from
+    /// it: over sections of several tilts, u is proportional to the normal
+    /// speed with one factor for every point, and its gradient in the plane
+    /// (fitted through three points of the section, in 3-D) has length 1.
+    #[test]
+    fn the_fold_line_is_where_growth_runs_in_the_plane() {
+        use crate::shell::models::cortie::{Cortie, CortieAngles};
+        use crate::shell::surface::Surface;
+        for (alpha, beta, mu, omega) in [
+            (80.0, -40.0, 10.0, 30.0),
+            (86.0, 11.0, 0.0, 24.0),
+            (82.4, 0.0, 10.0, 0.0),
+            (70.0, 25.0, -20.0, 45.0),
+        ] {
+            let r = |d: f64| f64::to_radians(d);
+            let (distance, range) = (25.0, (r(-270.0), r(62.0)));
+            let curve = Ellipse::new(12.0, 16.0, r(55.0), range);
+            let shell = Cortie::new(
+                CortieAngles {
+                    alpha: r(alpha),
+                    beta: r(beta),
+                    mu: r(mu),
+                    omega: r(omega),
+                },
+                distance,
+                1.0,
+                (0.0, 10.0),
+                Ellipse::new(12.0, 16.0, r(55.0), range),
+            );
+            let fold = FoldLine::cortie(distance, r(alpha), r(beta), r(mu), r(omega));
+            let at = |i: usize| range.0 + (range.1 - range.0) * i as f64 / 40.0;
+            let point = |i: usize| shell.eval(at(i), 0.0);
+            let u = |i: usize| {
+                let c = curve.eval(at(i), 0.0);
+                fold.u(c.x, c.y)
+            };
+            let (p1, p2, p3) = (point(3).p, point(17).p, point(29).p);
+            let n = (p2 - p1).cross(p3 - p1).normalize();
+            let ratios: Vec<f64> = (0..=40)
+                .filter(|&i| u(i).abs() > 0.5)
+                .map(|i| point(i).dtheta.dot(n) / u(i))
+                .collect();
+            assert!(ratios.len() > 20);
+            for q in &ratios {
+                assert!((q - ratios[0]).abs() < 1e-9 * ratios[0].abs(), "{ratios:?}");
+            }
+            let (e1, e2) = (p2 - p1, p3 - p1);
+            let (d1, d2) = (u(17) - u(3), u(29) - u(3));
+            let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+            let det = g11 * g22 - g12 * g12;
+            let (a, b) = ((d1 * g22 - d2 * g12) / det, (d2 * g11 - d1 * g12) / det);
+            let gradient = (a * d1 + b * d2).sqrt();
+            assert!((gradient - 1.0).abs() < 1e-9, "|∇u| = {gradient}");
+        }
+    }
+
     /// A curve well clear of the axis, on either side of it, comes back
     /// unwrapped.
     #[test]
     fn a_curve_far_from_the_axis_is_untouched() {
         let raw = || Ellipse::new(1.0, 1.0, 0.0, (-3.0, 3.0));
-        assert!(AxisClearance::around(raw(), 5.0, 1.0, 1.0).is_err());
-        assert!(AxisClearance::around(raw(), -5.0, 1.0, 1.0).is_err());
+        assert!(AxisClearance::around(raw(), FoldLine::radial(5.0), 1.0).is_err());
+        assert!(AxisClearance::around(raw(), FoldLine::radial(-5.0), 1.0).is_err());
     }
 
     /// A curve on the negative side reaching past the axis is held on its
     /// own side.
     #[test]
     fn the_negative_side_is_held_too() {
-        let Ok(held) =
-            AxisClearance::around(Ellipse::new(1.0, 1.0, 0.0, (-3.0, 3.0)), -0.9, 1.0, 1.0)
-        else {
+        let Ok(held) = AxisClearance::around(
+            Ellipse::new(1.0, 1.0, 0.0, (-3.0, 3.0)),
+            FoldLine::radial(-0.9),
+            1.0,
+        ) else {
             panic!("must be wrapped");
         };
         assert_eq!(held.side, -1.0);
