@@ -291,3 +291,66 @@ fn a_carried_suture_end_lies_inside_the_previous_whorl() {
         "only {carried} presets carried their suture end"
     );
 }
+
+/// As θ grows, every point of an open, coiled aperture leaves its plane on
+/// the same side: the base surface's analytic ∂p/∂θ has one sign against
+/// the section's plane normal (taken from the loop's own points) all along
+/// the curve and its chord. Where it changed sign the sweep turned back
+/// through itself, and no piece of the shell was a solid: natalina's
+/// aperture reached 9.6% of its height across the line where it does, in a
+/// plane that keeps it 12% of its height from the axis. Closed curves and
+/// limpets stay as modelled, so they are not asked.
+#[test]
+fn no_open_aperture_sweeps_back_through_its_own_plane() {
+    use shellprint::shell::body::ShellBody;
+    use shellprint::shell::presets::shell_preset_names;
+    let mut asked = Vec::new();
+    for name in shell_preset_names() {
+        let body = ShellBody::from_spec(&shell_preset(name).unwrap()).unwrap();
+        let base = body.base();
+        let (t0, t1) = body.theta_range();
+        if base.s_closed() || (t1 - t0) < base.whorl_period() {
+            continue;
+        }
+        asked.push(name);
+        let (s0, s1) = base.s_range();
+        for j in 0..=8 {
+            let theta = t0 + (t1 - t0) * j as f64 / 8.0;
+            let section = body.section(theta);
+            let n = section.plane_normal;
+            let speed = |p: DVec3, dp: DVec3| (dp.dot(n), p.length());
+            let mut speeds: Vec<(f64, f64)> = (0..=400)
+                .map(|i| {
+                    let e = base.eval(s0 + (s1 - s0) * i as f64 / 400.0, theta);
+                    speed(e.p, e.dtheta)
+                })
+                .collect();
+            // The chord's points move as the affine mean of its ends.
+            let (a, b) = (base.eval(s1, theta), base.eval(s0, theta));
+            for k in 1..20 {
+                let l = k as f64 / 20.0;
+                speeds.push(speed(
+                    a.p + l * (b.p - a.p),
+                    a.dtheta + l * (b.dtheta - a.dtheta),
+                ));
+            }
+            let scale = speeds
+                .iter()
+                .map(|&(w, r)| w.abs().max(r))
+                .fold(0.0, f64::max);
+            let (lo, hi) = speeds
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(w, _)| {
+                    (lo.min(w), hi.max(w))
+                });
+            assert!(
+                lo >= -1e-9 * scale || hi <= 1e-9 * scale,
+                "{name} at θ = {theta:.3}: the normal speed runs from {lo:.4} to {hi:.4}"
+            );
+        }
+    }
+    assert!(
+        asked.contains(&"natalina") && asked.len() >= 10,
+        "{asked:?}"
+    );
+}
