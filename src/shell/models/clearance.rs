@@ -15,14 +15,15 @@
 //! itself. In a plane through the axis (μ = Ω = 0) that is the axis itself;
 //! a tilted plane (μ or Ω ≠ 0) folds along another line of the plane
 //! ([`FoldLine`]), and natalina's aperture, which keeps 12% of its height
-//! from the axis, reaches 9% across its fold line: every piece of it crossed
-//! itself.
+//! from the axis, reaches 9.6% across its fold line: every piece of it
+//! crossed itself.
 //!
 //! So the curve is kept at least `clear` from the fold line, in the
 //! coordinate u = the in-plane distance from it (in a plane through the
-//! axis the radial coordinate, u = A sin β + X). Where an open curve reaches the axis (touches
-//! or crosses it) only near an end (its columellar end: tonna, conus), the
-//! curve is trimmed there, at the s where u = clear, and the chord closes
+//! axis the radial coordinate, u = A sin β + X), or from the axis where
+//! the fold line asks nothing. Where an open curve reaches the line
+//! (touches or crosses it) only near an end (its columellar end: tonna,
+//! conus), the curve is trimmed there, at the s where u = clear, and the chord closes
 //! it from that point: the rest of the surface stays exactly as modelled.
 //! Where it only comes near the axis (achatina, oxystele), or reaches it
 //! away from its ends, ([`AxisClearance`]) u is held by a C² soft maximum
@@ -114,8 +115,9 @@ impl<C: GeneratingCurve> GeneratingCurve for Trimmed<C> {
 const TRIM_STEPS: usize = 60;
 
 /// Holds an open curve off the first of `lines` it comes near (the last is
-/// the axis's own; see the module): trimmed where only its ends come near, held by the soft maximum
-/// where the rest does, given back untouched where it keeps
+/// the axis's own; see the module): trimmed where only its ends come near,
+/// held by the soft maximum where the rest does, given back untouched where
+/// it keeps
 /// [`HOLD_WITHIN_OF_HEIGHT`] of its height from every line. `cos_mu`
 /// projects Y onto the axis (for the aperture's height). Returns the curve
 /// and what was done, for the summary.
