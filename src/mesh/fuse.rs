@@ -108,7 +108,7 @@ pub fn unite_parts(mesh: &Mesh) -> Result<Fused> {
 /// boolean from the triangle it was made on, its normal the area-weighted
 /// one of its triangles. Edges shorter than `merge_rel` of the solid's
 /// size are collapsed ([`MERGE_REL`] by default).
-pub fn unite_pieces(pieces: Vec<Mesh>, merge_rel: f64) -> Result<Mesh> {
+pub fn unite_pieces(pieces: &[Mesh], merge_rel: f64) -> Result<Mesh> {
     let n = pieces.len();
     let triangles_in: usize = pieces.iter().map(|p| p.triangles.len()).sum();
     if triangles_in > MAX_FUSE_TRIANGLES {
@@ -117,7 +117,7 @@ pub fn unite_pieces(pieces: Vec<Mesh>, merge_rel: f64) -> Result<Mesh> {
         )));
     }
     let mut known: HashMap<[u64; 3], (VertexParam, DVec3)> = HashMap::new();
-    for p in &pieces {
+    for p in pieces {
         let params = p.attributes.params.as_deref().unwrap_or(&[]);
         let normals = p.attributes.normals.as_deref().unwrap_or(&[]);
         for (k, q) in p.positions.iter().enumerate() {
@@ -156,7 +156,6 @@ pub fn unite_pieces(pieces: Vec<Mesh>, merge_rel: f64) -> Result<Mesh> {
             Ok(m)
         })
         .collect::<Result<_>>()?;
-    drop(pieces);
     let united = unite(operands)?;
     let mut mesh = to_mesh(&united);
     // A new vertex's parameters: the boolean's value at one of its

@@ -27,10 +27,11 @@ const PIECES_PER_WHORL: f64 = 2.0;
 /// The unions tried in turn while the union comes back crossing itself
 /// (each costs a whole union): the cuts' phase (a share of a piece further
 /// along) and the edge length the boolean collapses (a share of the
-/// solid's size). The second is the first again, collapsing edges up to
-/// three times as long: measured, oliva on resin-msla kept 2 crossing pairs at every
-/// phase with 1e-6, none with 3e-6; nautilus on resin-msla kept 3 with 3e-6
-/// and none with 1e-6, so neither is the better first.
+/// solid's size). The second is the first cut again (its pieces kept),
+/// collapsing edges up to three times as long: measured, oliva on
+/// resin-msla kept 2 crossing pairs at every phase with 1e-6, none with
+/// 3e-6; nautilus on resin-msla kept 3 with 3e-6 and none with 1e-6, so
+/// neither is the better first.
 const ATTEMPTS: [(f64, f64); 4] = [
     (0.0, MERGE_REL),
     (0.0, 3.0 * MERGE_REL),
@@ -91,57 +92,68 @@ pub(crate) fn fuse_whorls(
     let mut first_crossing = 0;
     let mut attempts = 0;
     let mut boolean_s = 0.0;
+    // The last cut's phase, its placed pieces (the columella's cores
+    // among them) and how many pieces it made: kept while the next union
+    // tries the same cut at another collapse length.
+    let mut placed: Option<(f64, Vec<Mesh>, usize)> = None;
     for (attempt, &(phase, merge_rel)) in ATTEMPTS.iter().enumerate() {
         attempts = attempt + 1;
-        let plan = cut_plan(mesh, body, rows, phase);
-        let mut pieces = match cut_for_fusion(mesh, rows.assembly, &plan, body.sigma() < 0.0) {
-            Cut::Pieces(pieces) => pieces,
-            Cut::PieceCrosses {
-                piece,
-                pieces,
-                rows: (first, last),
-                pairs,
-                inner,
-            } => {
-                if best.is_some() {
-                    break; // this cut's pieces cross: keep the union made
+        if placed.as_ref().is_none_or(|(p, ..)| *p != phase) {
+            let plan = cut_plan(mesh, body, rows, phase);
+            let mut pieces = match cut_for_fusion(mesh, rows.assembly, &plan, body.sigma() < 0.0) {
+                Cut::Pieces(pieces) => pieces,
+                Cut::PieceCrosses {
+                    piece,
+                    pieces,
+                    rows: (first, last),
+                    pairs,
+                    inner,
+                } => {
+                    if best.is_some() {
+                        break; // this cut's pieces cross: keep the union made
+                    }
+                    let why = if inner {
+                        "the inner wall folds or crosses the wall within a whorl"
+                    } else {
+                        "the outer wall or its chord sweeps over itself within a whorl, where the aperture reaches across the axis"
+                    };
+                    return Ok(Fusion {
+                        note: Some(format!(
+                            "whorls not fused: piece {} of {pieces} (turns {:.2}–{:.2} from the printed apex) crosses itself in {pairs} triangle pairs — {why} (a limitation of this version)",
+                            piece + 1,
+                            turn(first),
+                            turn(last)
+                        )),
+                        fused: false,
+                    });
                 }
-                let why = if inner {
-                    "the inner wall folds or crosses the wall within a whorl"
-                } else {
-                    "the outer wall or its chord sweeps over itself within a whorl, where the aperture reaches across the axis"
-                };
-                return Ok(Fusion {
-                    note: Some(format!(
-                        "whorls not fused: piece {} of {pieces} (turns {:.2}–{:.2} from the printed apex) crosses itself in {pairs} triangle pairs — {why} (a limitation of this version)",
-                        piece + 1,
-                        turn(first),
-                        turn(last)
-                    )),
-                    fused: false,
-                });
+            };
+            let n = pieces.len();
+            let (cores, _) = columella.get_or_insert_with(|| {
+                let c = columella::cores(mesh, bvh, body.thickness_mm());
+                let note = core_note(&c, body, rows);
+                (c, note)
+            });
+            if let Columella::Filled(cores) = cores {
+                pieces.extend(cores.iter().map(|c| c.mesh.clone()));
             }
+            // United where the shell is printed, so the crossing test below is
+            // that of the final mesh: moving the union afterwards rounds its
+            // coordinates again, and a union clean in the model's coordinates
+            // crossed itself in 3 pairs once placed (argonauta, hp-mjf-color).
+            let lift = body.placement();
+            for piece in &mut pieces {
+                piece.positions.iter_mut().for_each(|q| *q += lift);
+            }
+            if attempt == 0 {
+                write_pieces_if_asked(&pieces)?;
+            }
+            placed = Some((phase, pieces, n));
+        }
+        let Some((_, pieces, n)) = placed.as_ref() else {
+            unreachable!("placed above");
         };
-        let n = pieces.len();
-        let (cores, _) = columella.get_or_insert_with(|| {
-            let c = columella::cores(mesh, bvh, body.thickness_mm());
-            let note = core_note(&c, body, rows);
-            (c, note)
-        });
-        if let Columella::Filled(cores) = cores {
-            pieces.extend(cores.iter().map(|c| c.mesh.clone()));
-        }
-        // United where the shell is printed, so the crossing test below is
-        // that of the final mesh: moving the union afterwards rounds its
-        // coordinates again, and a union clean in the model's coordinates
-        // crossed itself in 3 pairs once placed (argonauta, hp-mjf-color).
-        let lift = body.placement();
-        for piece in &mut pieces {
-            piece.positions.iter_mut().for_each(|q| *q += lift);
-        }
-        if attempt == 0 {
-            write_pieces_if_asked(&pieces)?;
-        }
+        let n = *n;
         let boolean_clock = std::time::Instant::now();
         let united = unite_pieces(pieces, merge_rel)?;
         boolean_s += boolean_clock.elapsed().as_secs_f64();

@@ -648,11 +648,10 @@ impl ShellSpec {
                         c.mu_deg.to_radians(),
                         c.omega_deg.to_radians(),
                     );
-                    let radial = FoldLine {
-                        offset: c.distance * c.beta_deg.to_radians().sin(),
-                        dx: c.omega_deg.to_radians().cos(),
-                        dy: 0.0,
-                    };
+                    let radial = FoldLine::radial(
+                        c.distance * c.beta_deg.to_radians().sin(),
+                        c.omega_deg.to_radians().cos(),
+                    );
                     let (held, what) =
                         hold_off_axis(curve, &[fold, radial], c.mu_deg.to_radians().cos());
                     notes.extend(what);

@@ -349,8 +349,13 @@ fn no_open_aperture_sweeps_back_through_its_own_plane() {
             );
         }
     }
+    // 16 presets when written, the four tilted ones held off their fold
+    // line among them.
     assert!(
-        asked.contains(&"natalina") && asked.len() >= 10,
+        ["natalina", "boat-ear-moon", "conch", "ostrich-foot"]
+            .iter()
+            .all(|n| asked.contains(n))
+            && asked.len() >= 16,
         "{asked:?}"
     );
 }

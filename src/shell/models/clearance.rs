@@ -49,11 +49,13 @@ pub struct FoldLine {
 }
 
 impl FoldLine {
-    /// For a plane through the axis: u = offset + X, the radial coordinate.
-    pub fn radial(offset: f64) -> FoldLine {
+    /// The axis's own trace in Cortie's rotating frame: the radial
+    /// coordinate u = A sin β + X cos Ω (`offset` A sin β). In a plane
+    /// through the axis (Ω = μ = 0) it is the fold line too.
+    pub fn radial(offset: f64, cos_omega: f64) -> FoldLine {
         FoldLine {
             offset,
-            dx: 1.0,
+            dx: cos_omega,
             dy: 0.0,
         }
     }
@@ -431,7 +433,7 @@ mod tests {
             })
             .fold(f64::INFINITY, f64::min);
         assert!(raw_min < 0.0, "the raw curve crosses the axis: {raw_min}");
-        let Ok(held) = AxisClearance::around(raw, FoldLine::radial(offset), 1.0) else {
+        let Ok(held) = AxisClearance::around(raw, FoldLine::radial(offset, 1.0), 1.0) else {
             panic!("conus's curve must be wrapped");
         };
         let h = 1e-5;
@@ -463,7 +465,7 @@ mod tests {
         let (a, b) = (58.0, 50.0);
         let range = ((-90f64).to_radians(), 60f64.to_radians());
         let curve: Box<dyn GeneratingCurve> = Box::new(Ellipse::new(a, b, 0.0, range));
-        let (held, note) = hold_off_axis(curve, &[FoldLine::radial(0.0)], 1.0);
+        let (held, note) = hold_off_axis(curve, &[FoldLine::radial(0.0, 1.0)], 1.0);
         let note = note.expect("tonna's curve is held");
         assert!(note.contains("trimmed"), "{note}");
         let (s0, s1) = held.s_range();
@@ -542,8 +544,8 @@ mod tests {
     #[test]
     fn a_curve_far_from_the_axis_is_untouched() {
         let raw = || Ellipse::new(1.0, 1.0, 0.0, (-3.0, 3.0));
-        assert!(AxisClearance::around(raw(), FoldLine::radial(5.0), 1.0).is_err());
-        assert!(AxisClearance::around(raw(), FoldLine::radial(-5.0), 1.0).is_err());
+        assert!(AxisClearance::around(raw(), FoldLine::radial(5.0, 1.0), 1.0).is_err());
+        assert!(AxisClearance::around(raw(), FoldLine::radial(-5.0, 1.0), 1.0).is_err());
     }
 
     /// A curve on the negative side reaching past the axis is held on its
@@ -552,7 +554,7 @@ mod tests {
     fn the_negative_side_is_held_too() {
         let Ok(held) = AxisClearance::around(
             Ellipse::new(1.0, 1.0, 0.0, (-3.0, 3.0)),
-            FoldLine::radial(-0.9),
+            FoldLine::radial(-0.9, 1.0),
             1.0,
         ) else {
             panic!("must be wrapped");
