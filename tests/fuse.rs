@@ -286,6 +286,26 @@ fn conus_trimmed_at_the_axis_fuses_into_one_clean_solid() {
     assert_preset_fuses_clean("conus");
 }
 
+/// Epitonium's columellar end lies 2% of its height from the axis, its
+/// nodules stand 5% of it high there, and its inner loop has a spike
+/// where the cavity starts. Before the nodules faded out towards that end,
+/// the cuts' caps were pulled in within their plane, the caps were fanned
+/// from inside their loops and its columellar rounding came in gradually,
+/// its first piece crossed itself in 312 triangle pairs and nothing was
+/// fused (33 587 crossing pairs on fdm-pla-0.4).
+#[test]
+fn epitonium_with_nodules_fuses_into_one_clean_solid() {
+    assert_preset_fuses_clean("epitonium");
+}
+
+/// Oxystele's cut caps near the axis: pulled in along the 3-D normal,
+/// which tilts far out of the section there, the caps stood past the next
+/// row (5 238 crossing pairs on fdm-pla-0.4, unfused).
+#[test]
+fn oxystele_fuses_into_one_clean_solid() {
+    assert_preset_fuses_clean("oxystele");
+}
+
 /// Whether `p` is inside a closed mesh: the parity of the crossings of a
 /// ray in a direction no face of a shell of revolution lines up with.
 fn inside_by_parity(mesh: &Mesh, p: DVec3) -> bool {

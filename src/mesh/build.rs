@@ -8,6 +8,7 @@
 use crate::error::{Error, Result};
 use crate::mesh::bvh::Bvh;
 use crate::mesh::corners;
+use crate::mesh::fan;
 use crate::mesh::lip::{self, APEX_DOME_RINGS};
 use crate::mesh::lip_dome::{self, LIP_DOME_RINGS};
 use crate::mesh::strips::Assembly;
@@ -316,6 +317,17 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         lip_bead: None,
         flat_folds: Vec::new(),
     };
+    // The cavity's cap is a fan: from a point its loop is star-shaped from.
+    if let Some(i0) = start_row
+        && let Some(rim) = assembly.row_loops(i0 as u32).get(1)
+    {
+        let rim: Vec<DVec3> = rim
+            .iter()
+            .map(|&v| vertices.positions[v as usize])
+            .collect();
+        let at = &mut vertices.positions[end_centre as usize];
+        *at = fan::star_centre(&rim, *at);
+    }
     // The lip's band is a round bead, so no edge of it is acute (`lip`).
     if let Some(bead) = assembly.lip_bead_points(&vertices.positions, body.thickness_mm()) {
         assembly.lip_bead = Some(vertices.len() as u32);

@@ -31,6 +31,12 @@ const MAX_SHARE: f64 = 0.4;
 /// Corners wider than this (radians, between the arc and the chord) are
 /// left sharp: nearly straight, and a wall thick anyway.
 const MAX_CORNER: f64 = 150.0 * std::f64::consts::PI / 180.0;
+/// The columellar corner's rounding comes in along growth as its loop
+/// grows from the room the rounding needs to this much more (a share of
+/// it). Coming in below that room, short, it failed turritella on
+/// hp-mjf-color (see `round_corner`); over a tenth more, epitonium's
+/// strips still crossed (27 743 pairs).
+const COLUMELLAR_RAMP: f64 = 0.5;
 /// The cubic's handles, as a share of the rounded length (about a
 /// circle's for the corners met).
 const HANDLE: f64 = 0.55;
@@ -121,11 +127,23 @@ fn round_corner(
     }
     let arc_len = polyline_length(out, c, arc);
     let d_full = NOSE_OF_WALL * wall / (2.0 * (0.5 * angle).sin());
-    let d = d_full.min(MAX_SHARE * chord_len).min(MAX_SHARE * arc_len);
-    if k.columellar && d < d_full {
+    let room = (MAX_SHARE * chord_len).min(MAX_SHARE * arc_len);
+    let d = d_full.min(room);
+    if d <= 0.0 {
         return;
     }
-    if d <= 0.0 {
+    // How far the points move onto the rounding: all the way, except that
+    // the columellar corner's rounding comes in gradually along growth
+    // once the loop has room for all of it. Switched on from one row to
+    // the next, it moved epitonium's corner 0.25 mm between rows 0.01 mm
+    // apart near the axis, and that strip crossed itself in 10 triangle
+    // pairs.
+    let w = if k.columellar {
+        smoothstep((room / d_full - 1.0) / COLUMELLAR_RAMP)
+    } else {
+        1.0
+    };
+    if w <= 0.0 {
         return;
     }
     // The arc's point at arc length d from the corner (on the exact arc,
@@ -166,9 +184,10 @@ fn round_corner(
         let v = 1.0 - u;
         let p = v * v * v * p1 + 3.0 * v * v * u * c1 + 3.0 * v * u * u * c2 + u * u * u * p2;
         let n = (v * n1 + u * n2).normalize_or_zero();
+        let (p0, n0) = (out[i].p, out[i].n);
         out[i] = RowVertex {
-            p,
-            n,
+            p: p0 + w * (p - p0),
+            n: (n0 + w * (n - n0)).normalize_or_zero(),
             param: VertexParam {
                 sheet: Sheet::Derived,
                 s,
@@ -176,6 +195,12 @@ fn round_corner(
             },
         };
     }
+}
+
+/// 0 below 0, 1 above 1, and the cubic smoothstep between.
+fn smoothstep(x: f64) -> f64 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
 }
 
 /// The length of the polyline from `out[c]` through the points `path`.
@@ -342,5 +367,53 @@ mod tests {
                 assert!(!crosses, "edges {i} and {k} cross");
             }
         }
+    }
+
+    /// The columellar corner is rounded once its loop has room for the
+    /// whole rounding; along growth the rounding comes in gradually, so
+    /// sections a small step apart differ by a small step. Switched on
+    /// from one row to the next (as it was), epitonium's corner jumped by
+    /// 0.254 mm (a sixth of its wall) between sections 0.09 rad apart.
+    #[test]
+    fn the_columellar_rounding_comes_in_gradually_along_growth() {
+        let body = ShellBody::from_spec(&shell_preset("epitonium").unwrap()).unwrap();
+        let (t0, t1) = body.theta_range();
+        let (ns, nc) = (400, 200);
+        let steps = 600;
+        let depth = |theta: f64| {
+            let sec = body.section(theta);
+            let sharp = dense_loop(&sec, body.outer().s_range(), ns, nc);
+            let mut rounded = sharp.clone();
+            round_chord_corners(&mut rounded, ns, &sec);
+            // The columellar corner: the arc's end nearer the axis.
+            let radial = |p: DVec3| p.x.hypot(p.y);
+            let c = if radial(sharp[0].p) < radial(sharp[ns - 1].p) {
+                0
+            } else {
+                ns - 1
+            };
+            sharp
+                .iter()
+                .zip(&rounded)
+                .filter(|(a, _)| a.p.distance(sharp[c].p) < 0.5 * a.p.distance(sharp[ns - 1 - c].p))
+                .map(|(a, b)| a.p.distance(b.p))
+                .fold(0.0, f64::max)
+        };
+        let depths: Vec<f64> = (0..=steps)
+            .map(|k| depth(t0 + (t1 - t0) * k as f64 / steps as f64))
+            .collect();
+        let wall = body.thickness_mm();
+        // The corner is rounded somewhere, and nowhere in one step.
+        assert!(depths.iter().any(|&d| d > 0.1 * wall), "{depths:?}");
+        let (k, jump) = depths
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .enumerate()
+            .fold((0, 0.0), |a, (k, j)| if j > a.1 { (k, j) } else { a });
+        assert!(
+            jump < 0.05 * wall,
+            "the corner moved {jump:.3} mm between steps {k} and {} (wall {wall} mm)",
+            k + 1
+        );
     }
 }

@@ -5,6 +5,7 @@ pub mod build;
 pub mod bvh;
 mod columella;
 mod corners;
+mod fan;
 pub mod fuse;
 pub mod intersect;
 pub mod io;

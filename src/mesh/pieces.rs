@@ -18,6 +18,7 @@
 
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
+use crate::mesh::fan::{newell_normal, star_centre};
 use crate::mesh::intersect;
 use crate::mesh::strips::{Assembly, RowRange};
 use glam::DVec3;
@@ -132,6 +133,22 @@ fn cut_pieces(whole: &mut Mesh, assembly: &Assembly, plan: &CutPlan, flip: bool)
             )
         })
         .collect();
+    // Each cut's fans over the shifted loops.
+    for (k, &c) in plan.rows.iter().enumerate() {
+        let (start, end) = &shifted[k];
+        for (centre, row, map) in [
+            (plan.centres[k].0, c, start),
+            (plan.centres[k].1, c + 1, end),
+        ] {
+            let Some(centre) = centre else { continue };
+            let rim: Vec<DVec3> = assembly.row_loops(row)[0]
+                .iter()
+                .map(|v| whole.positions[*map.get(v).unwrap_or(v) as usize])
+                .collect();
+            let at = &mut whole.positions[centre as usize];
+            *at = star_centre(&rim, *at);
+        }
+    }
     let n = plan.rows.len() + 1;
     (0..n)
         .map(|k| {
@@ -169,21 +186,36 @@ fn cut_pieces(whole: &mut Mesh, assembly: &Assembly, plan: &CutPlan, flip: bool)
         .collect()
 }
 
-/// Appends a copy of row `i`'s loops moved `shift` mm into the wall (each
-/// vertex against its outward normal, or its loop neighbours' where it has
-/// none); returns original → copy.
+/// Appends a copy of row `i`'s loops moved `shift` mm into the wall within
+/// each loop's plane (each vertex against the in-plane part of its outward
+/// normal, or of its loop neighbours' where that gives no direction);
+/// returns original → copy. The cap closing the cut lies in that plane.
+/// Moved along the 3-D normal, which tilts along growth (most near the
+/// coiling axis, where the next row stands only ρ·Δθ off the plane:
+/// 0.003 mm near epitonium's tip), the cap's rim stepped past the next
+/// row and the piece's own wall crossed its cap (5 triangle pairs).
 fn shifted_row(whole: &mut Mesh, assembly: &Assembly, i: u32, shift: f64) -> HashMap<u32, u32> {
     let mut map = HashMap::new();
     for lp in assembly.row_loops(i) {
         let normals = whole.attributes.normals.as_deref().unwrap_or(&[]);
-        let normal = |v: u32| normals.get(v as usize).copied().unwrap_or(DVec3::ZERO);
+        let points: Vec<DVec3> = lp.iter().map(|&v| whole.positions[v as usize]).collect();
+        let plane = newell_normal(&points);
+        let inward = |v: u32| {
+            let n = normals.get(v as usize).copied().unwrap_or(DVec3::ZERO);
+            let d = n - n.dot(plane) * plane;
+            if d.length() < MIN_IN_PLANE {
+                DVec3::ZERO
+            } else {
+                d.normalize()
+            }
+        };
         let moved: Vec<(u32, DVec3)> = (0..lp.len())
             .map(|j| {
                 let v = lp[j];
-                let mut n = normal(v);
+                let mut n = inward(v);
                 if n == DVec3::ZERO {
                     let (a, b) = (lp[(j + lp.len() - 1) % lp.len()], lp[(j + 1) % lp.len()]);
-                    n = (normal(a) + normal(b)).normalize_or_zero();
+                    n = (inward(a) + inward(b)).normalize_or_zero();
                 }
                 (v, whole.positions[v as usize] - shift * n)
             })
@@ -198,3 +230,6 @@ fn shifted_row(whole: &mut Mesh, assembly: &Assembly, i: u32, shift: f64) -> Has
     }
     map
 }
+
+/// Below this length the in-plane part of a normal gives no direction.
+const MIN_IN_PLANE: f64 = 0.05;

@@ -147,6 +147,7 @@ fn nodules_repeat_n_times_per_turn() {
             count,
             s_scale: 1.0,
             s_period: None,
+            end_fade: None,
         };
         let samples = 20_000;
         let h: Vec<f64> = (0..samples)
