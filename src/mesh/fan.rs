@@ -9,13 +9,14 @@
 //! triangle pairs. Any point of the loop's kernel (the points that see
 //! every edge from its inner side) serves instead.
 
+use crate::shell::body::polygon_normal;
 use glam::{DVec2, DVec3};
 
 /// `guess` if the loop `points` is star-shaped from it, else the centroid
 /// of the loop's kernel (within the loop's plane, at `guess`'s height
 /// above it); `guess` when the kernel is empty.
 pub(crate) fn star_centre(points: &[DVec3], guess: DVec3) -> DVec3 {
-    let normal = newell_normal(points);
+    let normal = polygon_normal(points);
     if normal == DVec3::ZERO {
         return guess;
     }
@@ -33,23 +34,6 @@ pub(crate) fn star_centre(points: &[DVec3], guess: DVec3) -> DVec3 {
         Some(c) if sees_every_edge(&flat, c) => guess + c.x * u + c.y * v,
         _ => guess,
     }
-}
-
-/// The unit normal of a closed polygon's best plane (Newell's method),
-/// oriented so the polygon runs counter-clockwise about it.
-pub(crate) fn newell_normal(points: &[DVec3]) -> DVec3 {
-    let n = points.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (points[i], points[(i + 1) % n]);
-            DVec3::new(
-                (a.y - b.y) * (a.z + b.z),
-                (a.z - b.z) * (a.x + b.x),
-                (a.x - b.x) * (a.y + b.y),
-            )
-        })
-        .sum::<DVec3>()
-        .normalize_or_zero()
 }
 
 /// Whether `c` lies strictly on the inner (left) side of every edge of the

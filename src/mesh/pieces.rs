@@ -18,9 +18,10 @@
 
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
-use crate::mesh::fan::{newell_normal, star_centre};
+use crate::mesh::fan::star_centre;
 use crate::mesh::intersect;
 use crate::mesh::strips::{Assembly, RowRange};
+use crate::shell::body::polygon_normal;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -199,7 +200,7 @@ fn shifted_row(whole: &mut Mesh, assembly: &Assembly, i: u32, shift: f64) -> Has
     for lp in assembly.row_loops(i) {
         let normals = whole.attributes.normals.as_deref().unwrap_or(&[]);
         let points: Vec<DVec3> = lp.iter().map(|&v| whole.positions[v as usize]).collect();
-        let plane = newell_normal(&points);
+        let plane = polygon_normal(&points);
         let inward = |v: u32| {
             let n = normals.get(v as usize).copied().unwrap_or(DVec3::ZERO);
             let d = n - n.dot(plane) * plane;

@@ -271,10 +271,10 @@ pub struct ShellSurfaces {
 }
 
 /// An open aperture's end nearer the coiling axis than this share of the
-/// aperture's size (at the lip) is one the clearance held or trimmed (to
-/// 2 %, see `clearance`); relief fades out towards it where its bumps
-/// stand higher there than [`END_BUMP_OF_SIZE`] of the size (argonauta's
-/// nodules end at 0.1 %, epitonium's at 3 %).
+/// aperture's size is one the clearance held or trimmed (to 2 %, see
+/// `clearance`); relief fades out towards it where its bumps stand higher
+/// there than [`END_BUMP_OF_SIZE`] of the size (argonauta's nodules end at
+/// 0.1 %, epitonium's at 3 %).
 const NEAR_AXIS_OF_SIZE: f64 = 0.05;
 const END_BUMP_OF_SIZE: f64 = 0.005;
 /// The relief's fade towards such an end, as a share of the s-range.
@@ -282,24 +282,23 @@ const END_FADE_OF_RANGE: f64 = 0.125;
 /// Samples around the aperture for its size.
 const SIZE_SAMPLES: usize = 64;
 
-/// The fade of relief whose bumps stand `peak(s)` high (model units)
-/// towards the ends of `base`'s open aperture that lie next to the coiling
-/// axis (the model's z-axis), or None.
+/// The fade of relief whose bumps stand `peak(s)` high (model units, as at
+/// θ = 0) towards the ends of `base`'s open aperture that lie next to the
+/// coiling axis (the model's z-axis), or None. Judged on the section at
+/// θ = 0, where the relief is given: a Cortie shell grows by scaling about
+/// its apex, so every section has the same shares.
 fn end_fade_near_axis(base: &dyn Surface, peak: impl Fn(f64) -> f64) -> Option<EndFade> {
     if base.s_closed() {
         return None;
     }
     let (s0, s1) = base.s_range();
-    let theta = base.theta_range().1;
     let pts: Vec<DVec3> = (0..SIZE_SAMPLES)
-        .map(|k| base.point(s0 + (s1 - s0) * k as f64 / (SIZE_SAMPLES - 1) as f64, theta))
+        .map(|k| base.point(s0 + (s1 - s0) * k as f64 / (SIZE_SAMPLES - 1) as f64, 0.0))
         .collect();
     let centre = pts.iter().copied().sum::<DVec3>() / SIZE_SAMPLES as f64;
     let size = 2.0 * pts.iter().map(|p| p.distance(centre)).fold(0.0, f64::max);
-    // Relief grows with the shell as the loop does: compared at θ = 0.
-    let size_at_0 = size * (base.point(s0, 0.0).length() / base.point(s0, theta).length());
     let fades = |p: DVec3, s: f64| {
-        p.truncate().length() < NEAR_AXIS_OF_SIZE * size && peak(s) > END_BUMP_OF_SIZE * size_at_0
+        p.truncate().length() < NEAR_AXIS_OF_SIZE * size && peak(s) > END_BUMP_OF_SIZE * size
     };
     let ends = [fades(pts[0], s0), fades(pts[SIZE_SAMPLES - 1], s1)];
     (ends[0] || ends[1]).then_some(EndFade {

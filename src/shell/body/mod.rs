@@ -44,6 +44,7 @@ mod section;
 
 pub use section::{
     Chord, InnerSection, NoInnerLoop, Section, Trim, Walls, length_weighted_centroid,
+    polygon_normal,
 };
 
 use crate::error::{Error, Result};

@@ -364,8 +364,6 @@ impl<'a> Section<'a> {
     }
 }
 
-/// Newell's normal of the base loop at θ (arc samples, closed by the
-/// chord or the wrap).
 /// Whether the base's sections lie in planes through the coiling axis (the
 /// model's z-axis): each plane's normal horizontal and the plane through
 /// the axis, at a few θ.
@@ -383,6 +381,8 @@ pub(super) fn sections_contain_axis(base: &dyn Surface, theta_range: (f64, f64))
     })
 }
 
+/// Newell's normal of the base loop at θ (arc samples, closed by the
+/// chord or the wrap).
 pub(super) fn loop_plane_normal(base: &dyn Surface, theta: f64) -> DVec3 {
     let (s0, s1) = base.s_range();
     let closed = base.s_closed();
@@ -391,6 +391,17 @@ pub(super) fn loop_plane_normal(base: &dyn Surface, theta: f64) -> DVec3 {
     let pts: Vec<DVec3> = (0..n)
         .map(|k| base.point(s0 + (s1 - s0) * k as f64 / denom, theta))
         .collect();
+    polygon_normal(&pts)
+}
+
+/// The unit normal of a closed polygon's best plane (Newell's, summed
+/// about the points' mean), oriented so the polygon runs counter-clockwise
+/// about it; zero for a degenerate polygon.
+pub fn polygon_normal(pts: &[DVec3]) -> DVec3 {
+    let n = pts.len();
+    if n == 0 {
+        return DVec3::ZERO;
+    }
     let c = pts.iter().copied().sum::<DVec3>() / n as f64;
     (0..n)
         .map(|i| (pts[i] - c).cross(pts[(i + 1) % n] - c))
