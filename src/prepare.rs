@@ -1,11 +1,14 @@
 //! From a spec to a solid that may be written: build, check against a
-//! printer profile, and — when asked — thicken the wall and rebuild. The
+//! printer profile, and — when asked — thicken the wall and rebuild, then
+//! blunt the thin tips that are left with small balls. The
 //! policy lives here, so every command that writes a shell applies the
 //! same rules; the binary only prints what this returns.
 
-use crate::check::{self, CheckOptions, Orient, Report};
+use crate::check::{self, CheckOptions, Orient, Report, thickness};
 use crate::error::Result;
+use crate::mesh::beads;
 use crate::mesh::build::{Solid, build_solid};
+use crate::mesh::bvh::Bvh;
 use crate::mesh::tessellate::TessellationOptions;
 use crate::printer::Profile;
 use crate::shell::spec::ShellSpec;
@@ -15,6 +18,8 @@ pub const FIX_ROUNDS: usize = 4;
 /// `fix` thickens the wall to at most this many times the profile's
 /// minimum: thinner spots that remain are the shape's own (a sharp apex).
 pub const FIX_MAX_WALLS: f64 = 2.0;
+/// Most rounds of beads `fix` unites with thin tips.
+pub const BEAD_ROUNDS: usize = 3;
 /// A spot the rays measure within this many chord tolerances is no wall at
 /// all: surfaces meeting (the mesh may lose a chord tolerance on each).
 pub const NO_WALL_CHORDS: f64 = 2.0;
@@ -210,6 +215,13 @@ pub fn check_and_fix(
             ));
         }
     }
+    if policy.fix
+        && let Some(mended) = mend_thin_tips(&solid, &report, profile, &opts(&spec))?
+    {
+        notes.push(mended.note);
+        solid = mended.solid;
+        report = mended.report;
+    }
     let verdict = if report.pass {
         Verdict::Pass
     } else if policy.force {
@@ -233,6 +245,114 @@ pub fn check_and_fix(
         notes,
         verdict,
     })
+}
+
+/// A solid with beads on its thin tips, its check, and a line saying so.
+pub struct Mended {
+    pub solid: Solid,
+    pub report: Report,
+    pub note: String,
+}
+
+/// Unites beads ([`beads`]) with `solid` where the check of its written
+/// file (area-weighted normals) or `report` (its own check) finds it thin,
+/// and checks it again, for up to [`BEAD_ROUNDS`] rounds: a ball can leave
+/// a thin rim where it meets a wedge further on. A round is kept only if it
+/// leaves less thin area, one closed solid with no crossing pairs, within
+/// the solid's triangle budget and [`beads::MAX_ADDED_VOLUME_SHARE`] more
+/// volume than it had; `None` if none was, or if the solid passes, is not
+/// thin, or crosses itself (a bug of the fusion that balls must not hide).
+/// `generate` (unless the wall was given), `check --preset`, `slice` and
+/// `print` mend the same way.
+pub fn mend_thin_tips(
+    solid: &Solid,
+    report: &Report,
+    profile: &Profile,
+    opts: &CheckOptions,
+) -> Result<Option<Mended>> {
+    if report.pass || report.thickness.ok() || report.watertight.self_intersections > 0 {
+        return Ok(None);
+    }
+    let before = report.thickness.below_min_area_mm2;
+    Ok(unite_tip_beads(solid, report, profile, opts)?.map(|(solid, report, beads)| {
+        let note = format!(
+            "thin tips mended: {beads} balls {:.2} mm across united where walls read under {} mm ({before:.2} mm² → {:.2} mm² thin){}",
+            2.0 * beads::BEAD_RADIUS_WALLS * profile.min_wall_mm,
+            profile.min_wall_mm,
+            report.thickness.below_min_area_mm2,
+            if report.pass { "" } else { "; what is left is thin elsewhere" },
+        );
+        Mended { solid, report, note }
+    }))
+}
+
+/// The rounds of [`mend_thin_tips`]: the last solid kept, its check and
+/// the balls united in all.
+fn unite_tip_beads(
+    solid: &Solid,
+    report: &Report,
+    profile: &Profile,
+    opts: &CheckOptions,
+) -> Result<Option<(Solid, Report, usize)>> {
+    let min_wall = profile.min_wall_mm;
+    let mut best: Option<(Solid, Report, usize)> = None;
+    let mut balls = 0;
+    let volume_cap = (1.0 + beads::MAX_ADDED_VOLUME_SHARE) * solid.mesh.signed_volume();
+    for _ in 0..BEAD_ROUNDS {
+        let (current, current_report) = best.as_ref().map_or((solid, report), |m| (&m.0, &m.1));
+        if current_report.pass {
+            break;
+        }
+        let mesh = &current.mesh;
+        let bvh = Bvh::build(mesh);
+        let vf = thickness::VertexFaces::build(mesh);
+        let (_, per_vertex) = thickness::measure(mesh, &bvh, &vf, None, min_wall, false);
+        // The thinner of the two readings (the file's, the solid's own).
+        let exact = &current_report.detail.thickness;
+        let read: Vec<f64> = per_vertex
+            .iter()
+            .enumerate()
+            .map(|(v, &a)| match exact.get(v) {
+                Some(&e) if e.is_finite() && (a.is_nan() || e < a) => e,
+                _ => a,
+            })
+            .collect();
+        let thin: Vec<bool> = read
+            .iter()
+            .map(|t| t.is_finite() && thickness::is_thin(*t, min_wall))
+            .collect();
+        let normals = thickness::vertex_normals(mesh);
+        let Some(placed) = beads::place_beads(mesh, &thin, &normals, min_wall) else {
+            break;
+        };
+        if placed.is_empty() {
+            break;
+        }
+        let Ok(united) = beads::unite_beads(mesh, &placed, current.chord_tol_mm) else {
+            break;
+        };
+        // Within the triangle budget and the volume they may add, before
+        // the check is run.
+        if united.triangles.len() as u64 > current.max_triangles
+            || united.signed_volume() > volume_cap
+        {
+            break;
+        }
+        let mut next = current.clone();
+        next.mesh = united;
+        next.rest_on_bed();
+        let next_report = check::check_solid(&next, profile, opts)?;
+        let better = next_report.watertight.ok
+            && next_report.watertight.self_intersections == 0
+            && next_report.thickness.below_min_area_mm2
+                < current_report.thickness.below_min_area_mm2;
+        if !better {
+            break;
+        }
+        balls += placed.len();
+        best = Some((next, next_report, balls));
+    }
+    Ok(best)
 }
 
 /// Why a thicker wall would not mend what `report` found, if it would not:

@@ -804,6 +804,60 @@ fn thin_preset_fails_sandstone_with_regions_and_passes_after_fix() {
     assert!(stdout_of(&out).contains("PASS"));
 }
 
+/// Conus on fdm-pla-0.4 reads thin at its siphonal tip, where the lip
+/// meets the body whorl's underside at a grazing angle (0.07 mm), and on
+/// its cut spire's first ridge, whatever the wall. By default generate
+/// blunts those tips with balls and says so; the written file passes its
+/// own check as one clean solid, larger than the unmended one by more than
+/// nothing and at most the 2 % the balls may add; `check --preset` judges
+/// the same mended shell; `--no-fix` leaves the tips and refuses.
+#[test]
+fn thin_tips_are_blunted_with_balls_by_default_and_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = ["--preset", "conus", "--profile", "fdm-pla-0.4"];
+    let stl = dir.path().join("conus.stl");
+    let out = generate_to(&base, &stl);
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("thin tips mended: "), "{text}");
+    assert!(text.contains(" → 0.00 mm² thin)"), "{text}");
+    let (code, v) = check_file_json("fdm-pla-0.4", &stl);
+    assert_eq!(code, Some(0), "{v}");
+    assert_eq!(v["watertight"]["shells"], 1, "{v}");
+    assert_eq!(v["watertight"]["self_intersections"], 0, "{v}");
+    // Moved to rest on the bed again after the balls were added.
+    let lowest = v["mesh"]["bounds_min_mm"][2].as_f64().unwrap();
+    assert!(lowest.abs() < 1e-6, "{lowest}");
+
+    let refused = dir.path().join("refused.stl");
+    let out = generate_to(&[&base[..], &["--no-fix"]].concat(), &refused);
+    let text = stdout_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(!text.contains("thin tips mended"), "{text}");
+    assert!(!refused.exists());
+    let forced = dir.path().join("forced.stl");
+    let out = generate_to(&[&base[..], &["--no-fix", "--force"]].concat(), &forced);
+    assert_eq!(out.status.code(), Some(0), "{}", stdout_of(&out));
+    let (code, u) = check_file_json("fdm-pla-0.4", &forced);
+    assert_eq!(code, Some(1), "{u}");
+    let (mended, plain) = (
+        v["mesh"]["volume_mm3"].as_f64().unwrap(),
+        u["mesh"]["volume_mm3"].as_f64().unwrap(),
+    );
+    assert!(
+        mended > plain && mended <= 1.02 * plain,
+        "{plain} → {mended}"
+    );
+
+    let out = bin()
+        .args(["check", "--preset", "conus", "--profile", "fdm-pla-0.4"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{}{err}", stdout_of(&out));
+    assert!(err.contains("thin tips mended: "), "{err}");
+}
+
 #[test]
 fn with_a_profile_thin_walls_are_thickened_by_default() {
     // Nautilus for sandstone, made at 3 mm plus twice the chord tolerance,

@@ -333,3 +333,105 @@ fn inside_by_parity(mesh: &Mesh, p: DVec3) -> bool {
     }
     crossings % 2 == 1
 }
+
+/// A prism over a lens (two circular arcs meeting at corners of
+/// `corner_deg`, `width` apart), `length` long along z, `rings` rings of
+/// `2·arc` points: two knife edges along z, whose walls within a wall's
+/// width of the edge are thinner than the wall (the wedge at a lip that
+/// the growth direction crosses at a grazing angle).
+fn lens_prism(corner_deg: f64, width: f64, length: f64, arc: usize, rings: usize) -> Mesh {
+    let beta = (0.5 * corner_deg).to_radians();
+    let radius = 0.5 * width / beta.sin();
+    let drop = radius * beta.cos();
+    // Counter-clockwise seen from +z: the upper arc right to left, then
+    // the lower one left to right.
+    let mut outline = Vec::new();
+    for k in 0..arc {
+        let phi = beta - 2.0 * beta * k as f64 / arc as f64;
+        outline.push((radius * phi.sin(), radius * phi.cos() - drop));
+    }
+    for k in 0..arc {
+        let phi = -beta + 2.0 * beta * k as f64 / arc as f64;
+        outline.push((radius * phi.sin(), drop - radius * phi.cos()));
+    }
+    let n = outline.len() as u32;
+    let mut positions = Vec::new();
+    for r in 0..=rings {
+        let z = length * r as f64 / rings as f64;
+        positions.extend(outline.iter().map(|&(x, y)| DVec3::new(x, y, z)));
+    }
+    let (bottom, top) = (positions.len() as u32, positions.len() as u32 + 1);
+    positions.push(DVec3::ZERO);
+    positions.push(DVec3::new(0.0, 0.0, length));
+    let at = |r: usize, i: u32| r as u32 * n + i % n;
+    let mut triangles = Vec::new();
+    for r in 0..rings {
+        for i in 0..n {
+            let (a, b, c, d) = (at(r, i), at(r, i + 1), at(r + 1, i + 1), at(r + 1, i));
+            triangles.push([a, b, c]);
+            triangles.push([a, c, d]);
+        }
+    }
+    for i in 0..n {
+        triangles.push([bottom, at(0, i + 1), at(0, i)]);
+        triangles.push([top, at(rings, i), at(rings, i + 1)]);
+    }
+    Mesh::new(positions, triangles)
+}
+
+/// The vertices whose walls the check of a written file (area-weighted
+/// normals) reads under `min_wall`.
+fn thin_vertices(mesh: &Mesh, min_wall: f64) -> Vec<bool> {
+    use shellprint::check::thickness;
+    let bvh = shellprint::mesh::bvh::Bvh::build(mesh);
+    let vf = thickness::VertexFaces::build(mesh);
+    let (_, per) = thickness::measure(mesh, &bvh, &vf, None, min_wall, false);
+    per.iter()
+        .map(|&t| t.is_finite() && thickness::is_thin(t, min_wall))
+        .collect()
+}
+
+/// A knife edge of 40° mended with beads: before, the check reads its
+/// walls thin along both edges; after at most three rounds, no vertex is
+/// thin, the solid is one closed shell with no crossing pairs, and it
+/// grew by more than nothing and less than the balls' own volume (a
+/// union contains its operands and adds at most what they enclose).
+#[test]
+fn beads_mend_a_knife_edge_into_one_clean_solid() {
+    use shellprint::check::thickness::vertex_normals;
+    use shellprint::mesh::beads::{place_beads, unite_beads};
+    let min_wall = 0.8;
+    let lens = lens_prism(40.0, 10.0, 10.0, 40, 50);
+    assert_one_clean_solid(&lens);
+    let before = thin_vertices(&lens, min_wall);
+    assert!(before.iter().filter(|&&t| t).count() > 50);
+    let (v0, mut mesh, mut balls_volume) = (lens.signed_volume(), lens.clone(), 0.0);
+    for _ in 0..3 {
+        let thin = thin_vertices(&mesh, min_wall);
+        if !thin.contains(&true) {
+            break;
+        }
+        let beads = place_beads(&mesh, &thin, &vertex_normals(&mesh), min_wall).unwrap();
+        balls_volume += beads
+            .iter()
+            .map(|b| 4.0 / 3.0 * std::f64::consts::PI * b.radius_mm.powi(3))
+            .sum::<f64>();
+        mesh = unite_beads(&mesh, &beads, 0.01).unwrap();
+    }
+    let after = thin_vertices(&mesh, min_wall);
+    assert_eq!(after.iter().filter(|&&t| t).count(), 0);
+    assert_one_clean_solid(&mesh);
+    let v = mesh.signed_volume();
+    assert!(
+        v > v0 && v - v0 < balls_volume,
+        "{v0} → {v} (balls {balls_volume})"
+    );
+    // The lens's middle is untouched: the union keeps the prism's faces
+    // away from the edges.
+    let untouched = lens
+        .positions
+        .iter()
+        .filter(|p| p.x.abs() < 1.0 && p.z > 2.0 && p.z < 8.0)
+        .all(|p| mesh.positions.iter().any(|q| q.distance(*p) < 1e-9));
+    assert!(untouched);
+}

@@ -641,3 +641,24 @@ fn print_raup_on_the_mock_completes_with_every_line_acknowledged_once() {
         "sent {sent}, file has {commands}"
     );
 }
+
+/// Slicing a preset slices the shell `generate` writes: conus's thin tips
+/// are blunted with balls first (its siphonal tip reads 0.07 mm unmended,
+/// and the check before slicing refused it).
+#[test]
+fn a_preset_is_sliced_with_its_thin_tips_blunted() {
+    let dir = tempfile::tempdir().unwrap();
+    let gcode = dir.path().join("conus.gcode");
+    let args = [
+        "slice",
+        "--preset",
+        "conus",
+        "--profile",
+        "fdm-pla-0.4",
+        "-o",
+    ];
+    let (code, text) = shellprint(&[&args[..], &[gcode.to_str().unwrap()]].concat(), 600);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("thin tips mended: "), "{text}");
+    assert!(gcode.exists());
+}

@@ -39,6 +39,9 @@ pub struct Solid {
     /// The whorls reached into each other and were fused (the body's notes
     /// say how, or why not when they could not be).
     pub fused: bool,
+    /// The triangle budget the mesh was drawn within: what is united with
+    /// it later (beads on thin tips) keeps within it too.
+    pub max_triangles: u64,
 }
 
 impl Solid {
@@ -60,6 +63,23 @@ impl Solid {
     }
     pub fn placement(&self) -> DVec3 {
         self.body.placement()
+    }
+
+    /// Moves the mesh (and the body's placement with it) so that its
+    /// lowest point is at z = 0 again, after something was united with it
+    /// that reaches lower (beads on a tip).
+    pub fn rest_on_bed(&mut self) {
+        let Some((lo, _)) = self.mesh.bounds() else {
+            return;
+        };
+        if lo.z == 0.0 {
+            return;
+        }
+        let by = DVec3::new(0.0, 0.0, -lo.z);
+        for p in &mut self.mesh.positions {
+            *p += by;
+        }
+        self.body.shift_placement(by);
     }
 }
 
@@ -102,7 +122,9 @@ const MAX_COARSENINGS: usize = 6;
 /// triangle budget and `opts.coarsen` is set, at the finest coarser
 /// tolerance (up to [`MAX_COARSENED_CHORD_TOL_MM`]) that fits.
 pub fn mesh_body(body: &ShellBody, opts: &TessellationOptions) -> Result<Solid> {
-    assemble(body, body_rows(body, opts)?)
+    let mut solid = assemble(body, body_rows(body, opts)?)?;
+    solid.max_triangles = opts.max_triangles;
+    Ok(solid)
 }
 
 /// The rows of `body` at the given tolerance, coarsened as [`mesh_body`] says.
@@ -414,6 +436,7 @@ fn assemble(body: &ShellBody, rows: BodyRows) -> Result<Solid> {
         loop_len: m,
         chord_tol_mm,
         fused,
+        max_triangles: crate::shell::spec::DEFAULT_MAX_TRIANGLES,
     })
 }
 

@@ -1,6 +1,7 @@
 //! Indexed triangle meshes: the mesh type, tessellation of the shell, the
 //! mesher, spatial queries (BVH, exact intersection tests) and file I/O.
 
+pub mod beads;
 pub mod build;
 pub mod bvh;
 mod columella;

@@ -151,7 +151,15 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
         input: label(&spec, args.preset.as_deref(), args.spec.as_deref()),
         orient,
     };
-    let report = check::check_solid(&solid, &profile, &opts)?;
+    let mut report = check::check_solid(&solid, &profile, &opts)?;
+    let mut solid = solid;
+    // Thin tips mended as generate mends them (unless the wall was given).
+    if args.thickness_mm.is_none()
+        && let Some(m) = shellprint::prepare::mend_thin_tips(&solid, &report, &profile, &opts)?
+    {
+        eprintln!("{}", m.note);
+        (solid, report) = (m.solid, m.report);
+    }
     if args.timings {
         print_timings(&report.timings, load_s);
     }

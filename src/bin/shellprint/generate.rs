@@ -115,10 +115,13 @@ pub struct GenerateArgs {
     pub profile: Option<String>,
     /// With --profile: where walls are too thin, thicken the wall
     /// (rebuilding the solid, up to twice the profile's minimum) and say by
-    /// how much. The default unless --thickness-mm gave the wall.
+    /// how much, then blunt thin tips with small balls (at most 2 % more
+    /// volume) and say how many. The default unless --thickness-mm gave the
+    /// wall.
     #[arg(long, requires = "profile", conflicts_with = "no_fix")]
     pub fix: bool,
-    /// With --profile: judge the wall as made, never thicken it.
+    /// With --profile: judge the solid as made: never thicken its wall nor
+    /// blunt its tips.
     #[arg(long, requires = "profile")]
     pub no_fix: bool,
     /// With --profile: write the file even when the check fails (after

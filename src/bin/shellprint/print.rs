@@ -59,8 +59,9 @@ pub fn run(args: PrintArgs) -> Result<ExitCode> {
     if let Some(p) = &args.settings.preview {
         output_path(p, &["png"], "--preview", args.overwrite)?;
     }
-    let (input, label) = input_mesh(&args.shell, &profile)?;
-    let Some(up) = check_first(&input, &label, &profile, &args.settings)? else {
+    let (mut input, label) = input_mesh(&args.shell, &profile)?;
+    let mend = args.shell.thickness_mm.is_none();
+    let Some(up) = check_first(&mut input, &label, &profile, &args.settings, mend)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
     let opts = SliceOptions::new(&profile, &overrides, label)?.with_up(up);

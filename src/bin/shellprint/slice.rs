@@ -162,11 +162,14 @@ pub enum Input {
 
 /// The check before slicing; `Ok(None)` when it fails and `--force` is not
 /// given (the report has been printed), else the up direction to print with.
+/// With `mend`, a generated shell's thin tips are mended first, as
+/// `generate` mends them (`prepare::mend_thin_tips`).
 pub fn check_first(
-    input: &Input,
+    input: &mut Input,
     label: &str,
     profile: &Profile,
     s: &SliceSettingsArgs,
+    mend: bool,
 ) -> Result<Option<glam::DVec3>> {
     let orient: Orient = crate::check::parse_orient(&s.orient)?;
     let opts = CheckOptions {
@@ -174,7 +177,22 @@ pub fn check_first(
         orient,
     };
     let report = match input {
-        Input::Shell(solid) => check::check_solid(solid, profile, &opts)?,
+        Input::Shell(solid) => {
+            let report = check::check_solid(solid, profile, &opts)?;
+            let mended = if mend {
+                shellprint::prepare::mend_thin_tips(solid, &report, profile, &opts)?
+            } else {
+                None
+            };
+            match mended {
+                Some(m) => {
+                    outln!("{}", m.note);
+                    **solid = m.solid;
+                    m.report
+                }
+                None => report,
+            }
+        }
         Input::Mesh(mesh) => check::check_mesh(mesh, None, profile, &opts)?,
     };
     if !report.pass {
@@ -276,9 +294,10 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
         bail!(bad("--output", "would overwrite the input"));
     }
     let clock = std::time::Instant::now();
-    let (input, label) = input_mesh(&args.shell, &profile)?;
+    let (mut input, label) = input_mesh(&args.shell, &profile)?;
     let shell_s = clock.elapsed().as_secs_f64();
-    let Some(up) = check_first(&input, &label, &profile, &args.settings)? else {
+    let mend = args.shell.thickness_mm.is_none();
+    let Some(up) = check_first(&mut input, &label, &profile, &args.settings, mend)? else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
     let check_s = clock.elapsed().as_secs_f64() - shell_s;

@@ -252,6 +252,11 @@ impl ShellBody {
         self.placement
     }
 
+    /// Moves the placement by `by` (the mesh was moved with it).
+    pub(crate) fn shift_placement(&mut self, by: DVec3) {
+        self.placement += by;
+    }
+
     /// Where whorls reach into the previous whorl.
     pub fn overlap(&self) -> &WhorlOverlap {
         &self.overlap
