@@ -9,6 +9,7 @@ use crate::error::Result;
 use crate::mesh::beads;
 use crate::mesh::build::{Solid, build_solid};
 use crate::mesh::bvh::Bvh;
+use crate::mesh::fuse::MERGE_REL;
 use crate::mesh::tessellate::TessellationOptions;
 use crate::printer::Profile;
 use crate::shell::spec::ShellSpec;
@@ -20,6 +21,9 @@ pub const FIX_ROUNDS: usize = 4;
 pub const FIX_MAX_WALLS: f64 = 2.0;
 /// Most rounds of beads `fix` unites with thin tips.
 pub const BEAD_ROUNDS: usize = 3;
+/// The collapse lengths a round's union is tried at in turn (shares of the
+/// solid's size), while it comes back crossing itself.
+const BEAD_MERGE_RELS: [f64; 2] = [MERGE_REL, 3.0 * MERGE_REL];
 /// A spot the rays measure within this many chord tolerances is no wall at
 /// all: surfaces meeting (the mesh may lose a chord tolerance on each).
 pub const NO_WALL_CHORDS: f64 = 2.0;
@@ -328,22 +332,37 @@ fn unite_tip_beads(
         if placed.is_empty() {
             break;
         }
-        let Ok(united) = beads::unite_beads(mesh, &placed, current.chord_tol_mm) else {
+        // The union again at a longer collapse length while it comes back
+        // crossing itself, as the fusion's is. (Achatina on hp-mjf-color
+        // keeps 3 crossing pairs at either, and with the balls' grids
+        // turned: near the axis at the apex top, away from every ball,
+        // where the fused solid goes through the boolean a second time.)
+        let mut outcome = None;
+        for merge_rel in BEAD_MERGE_RELS {
+            let Ok(united) = beads::unite_beads(mesh, &placed, current.chord_tol_mm, merge_rel)
+            else {
+                continue;
+            };
+            // Within the triangle budget and the volume they may add,
+            // before the check is run.
+            if united.triangles.len() as u64 > current.max_triangles
+                || united.signed_volume() > volume_cap
+            {
+                break;
+            }
+            let mut next = current.clone();
+            next.mesh = united;
+            next.rest_on_bed();
+            let next_report = check::check_solid(&next, profile, opts)?;
+            if next_report.watertight.self_intersections == 0 {
+                outcome = Some((next, next_report));
+                break;
+            }
+        }
+        let Some((next, next_report)) = outcome else {
             break;
         };
-        // Within the triangle budget and the volume they may add, before
-        // the check is run.
-        if united.triangles.len() as u64 > current.max_triangles
-            || united.signed_volume() > volume_cap
-        {
-            break;
-        }
-        let mut next = current.clone();
-        next.mesh = united;
-        next.rest_on_bed();
-        let next_report = check::check_solid(&next, profile, opts)?;
         let better = next_report.watertight.ok
-            && next_report.watertight.self_intersections == 0
             && next_report.thickness.below_min_area_mm2
                 < current_report.thickness.below_min_area_mm2;
         if !better {

@@ -400,6 +400,7 @@ fn thin_vertices(mesh: &Mesh, min_wall: f64) -> Vec<bool> {
 fn beads_mend_a_knife_edge_into_one_clean_solid() {
     use shellprint::check::thickness::vertex_normals;
     use shellprint::mesh::beads::{place_beads, unite_beads};
+    use shellprint::mesh::fuse::MERGE_REL;
     let min_wall = 0.8;
     let lens = lens_prism(40.0, 10.0, 10.0, 40, 50);
     assert_one_clean_solid(&lens);
@@ -416,7 +417,7 @@ fn beads_mend_a_knife_edge_into_one_clean_solid() {
             .iter()
             .map(|b| 4.0 / 3.0 * std::f64::consts::PI * b.radius_mm.powi(3))
             .sum::<f64>();
-        mesh = unite_beads(&mesh, &beads, 0.01).unwrap();
+        mesh = unite_beads(&mesh, &beads, 0.01, MERGE_REL).unwrap();
     }
     let after = thin_vertices(&mesh, min_wall);
     assert_eq!(after.iter().filter(|&&t| t).count(), 0);

@@ -21,7 +21,7 @@
 //! where the mesh has them.
 
 use crate::error::{Error, Result};
-use crate::mesh::fuse::{self, MERGE_REL};
+use crate::mesh::fuse;
 use crate::mesh::{Mesh, Sheet, VertexParam};
 use glam::DVec3;
 use std::collections::HashMap;
@@ -122,15 +122,16 @@ pub fn place_beads(
 /// `mesh` (closed, outward, with parameters and normals) united with
 /// `beads`, each a ball faceted within `chord_tol_mm`: the beads first
 /// (small), then the whole with the solid, so the solid goes through one
-/// boolean.
-pub fn unite_beads(mesh: &Mesh, beads: &[Bead], chord_tol_mm: f64) -> Result<Mesh> {
+/// boolean, which collapses edges shorter than `merge_rel` of the solid's
+/// size ([`fuse::MERGE_REL`] by default).
+pub fn unite_beads(mesh: &Mesh, beads: &[Bead], chord_tol_mm: f64, merge_rel: f64) -> Result<Mesh> {
     if beads.is_empty() {
         return Ok(mesh.clone());
     }
     let balls: Vec<Mesh> = beads.iter().map(|b| ball(b, chord_tol_mm)).collect();
-    let balls = fuse::unite_pieces(&balls, MERGE_REL)?;
+    let balls = fuse::unite_pieces(&balls, merge_rel)?;
     let solid = mesh.sub_mesh(mesh.triangles.clone());
-    let mut united = fuse::unite_pieces(&[solid, balls], MERGE_REL)?;
+    let mut united = fuse::unite_pieces(&[solid, balls], merge_rel)?;
     united = united.sub_mesh(united.triangles.clone());
     if united.triangles.is_empty() {
         return Err(Error::Geometry("beads: the union is empty".into()));
