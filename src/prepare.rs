@@ -133,6 +133,10 @@ pub fn build_notes(fit_notes: &[String], spec: &ShellSpec, solid: &Solid) -> Vec
 pub struct Policy {
     /// Thicken thin walls and rebuild.
     pub fix: bool,
+    /// With `fix`, also blunt the thin tips that are left
+    /// ([`mend_thin_tips`]); off with `--keep-apex`, whose sharp spire is
+    /// what was asked for.
+    pub blunt_tips: bool,
     /// Write even when the check fails.
     pub force: bool,
 }
@@ -220,6 +224,7 @@ pub fn check_and_fix(
         }
     }
     if policy.fix
+        && policy.blunt_tips
         && let Some(mended) = mend_thin_tips(&solid, &report, profile, &opts(&spec))?
     {
         notes.push(mended.note);
@@ -266,8 +271,8 @@ pub struct Mended {
 /// the solid's triangle budget and [`beads::MAX_ADDED_VOLUME_SHARE`] more
 /// volume than it had; `None` if none was, or if the solid passes, is not
 /// thin, or crosses itself (a bug of the fusion that balls must not hide).
-/// `generate` (unless the wall was given), `check --preset`, `slice` and
-/// `print` mend the same way.
+/// `generate` (unless the wall was given or `--keep-apex`), `check
+/// --preset`, `slice` and `print` mend the same way.
 pub fn mend_thin_tips(
     solid: &Solid,
     report: &Report,

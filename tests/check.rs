@@ -1332,8 +1332,10 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
 /// passes with one closed shell, no crossing pairs, at most 1 M triangles
 /// and 64 MB. Nautilus, argonauta, turritella (all but sandstone-cjp)
 /// and oliva (fdm-pla-0.4, hp-mjf-color) are fused whorls (nautilus and argonauta for sandstone-cjp
-/// after the default fix thickened their wall); the relief presets have
-/// their own test (`tests/relief.rs`).
+/// after the default fix thickened their wall); conus, terebra, achatina,
+/// ancilla, oxystele and oliva on sandstone-cjp pass once their thin tips
+/// are blunted with balls; the relief presets have their own test
+/// (`tests/relief.rs`).
 #[test]
 fn the_presets_that_print_pass_the_check_of_their_written_file() {
     use rayon::prelude::*;
@@ -1354,8 +1356,18 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ("argonauta", &ALL[..]),
         // Fused, with its columella filled and a fold of the lip beaded.
         ("turritella", &ALL[..4]),
-        // Fused, its chord corners rounded (the spire's first turn).
-        ("oliva", &["fdm-pla-0.4", "hp-mjf-color"][..]),
+        // Fused, its chord corners rounded (the spire's first turn); its
+        // siphonal tip blunted with balls on sandstone-cjp.
+        (
+            "oliva",
+            &["fdm-pla-0.4", "hp-mjf-color", "sandstone-cjp"][..],
+        ),
+        // Fused, their siphonal tips and cut spires blunted with balls.
+        ("conus", &ALL[..4]),
+        ("terebra", &ALL[..4]),
+        ("achatina", &ALL[..2]),
+        ("ancilla", &ALL[..2]),
+        ("oxystele", &ALL[2..]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))

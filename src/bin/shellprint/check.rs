@@ -153,8 +153,10 @@ pub fn run(args: &CheckArgs) -> Result<ExitCode> {
     };
     let mut report = check::check_solid(&solid, &profile, &opts)?;
     let mut solid = solid;
-    // Thin tips mended as generate mends them (unless the wall was given).
+    // Thin tips mended as generate mends them (unless the wall was given,
+    // or the sharp spire asked for).
     if args.thickness_mm.is_none()
+        && !args.keep_apex
         && let Some(m) = shellprint::prepare::mend_thin_tips(&solid, &report, &profile, &opts)?
     {
         eprintln!("{}", m.note);

@@ -48,7 +48,8 @@ pub struct ShellArgs {
     pub exact_tolerance: bool,
     /// With a profile: keep the full spire even where its tip is finer than
     /// the process prints (by default it is cut where it is 1.5 × the
-    /// profile's minimum wall across, and capped).
+    /// profile's minimum wall across, and capped); its thin tips are not
+    /// blunted with balls either.
     #[arg(long)]
     pub keep_apex: bool,
 }
@@ -197,6 +198,7 @@ pub fn run(args: &GenerateArgs) -> Result<ExitCode> {
             // one from the preset or spec is thickened where it is thin.
             let policy = Policy {
                 fix: args.fix || !(args.no_fix || args.shell.thickness_mm.is_some()),
+                blunt_tips: !args.shell.keep_apex,
                 force: args.force,
             };
             let checked = prepare::check_and_fix(spec, solid, &p, policy)?;
