@@ -358,6 +358,13 @@ fn unite_tip_beads(
             let mut next = current.clone();
             next.mesh = united;
             next.rest_on_bed();
+            // Checked as the file will hold it: balls meeting the wall at a
+            // shallow angle leave points so close that single precision
+            // moves them across each other (terebra and oxystele on
+            // resin-msla: 2–8 crossing pairs in the STL, none in the mesh).
+            for p in &mut next.mesh.positions {
+                *p = p.as_vec3().as_dvec3();
+            }
             let next_report = check::check_solid(&next, profile, opts)?;
             if next_report.watertight.self_intersections == 0 {
                 outcome = Some((next, next_report));

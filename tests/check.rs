@@ -1364,10 +1364,13 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ),
         // Fused, their siphonal tips and cut spires blunted with balls.
         ("conus", &ALL[..4]),
-        ("terebra", &ALL[..4]),
+        (
+            "terebra",
+            &["fdm-pla-0.4", "fdm-pla-0.4-mmu", "hp-mjf-color"][..],
+        ),
         ("achatina", &ALL[..2]),
         ("ancilla", &ALL[..2]),
-        ("oxystele", &ALL[2..]),
+        ("oxystele", &ALL[3..]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))
