@@ -358,12 +358,13 @@ fn unite_tip_beads(
             let mut next = current.clone();
             next.mesh = united;
             next.rest_on_bed();
-            // Checked as the file will hold it: balls meeting the wall at a
-            // shallow angle leave points so close that single precision
-            // moves them across each other (terebra and oxystele on
-            // resin-msla: 2–8 crossing pairs in the STL, none in the mesh).
-            for p in &mut next.mesh.positions {
-                *p = p.as_vec3().as_dvec3();
+            // Balls meeting the wall at a shallow angle can leave points so
+            // close that single precision moves them across each other
+            // (terebra and oxystele on resin-msla: 2–8 crossing pairs in
+            // the STL, none in the mesh): the round must not cross as the
+            // file will hold it either.
+            if crosses_in_single_precision(&next.mesh) {
+                continue;
             }
             let next_report = check::check_solid(&next, profile, opts)?;
             if next_report.watertight.self_intersections == 0 {
@@ -384,6 +385,24 @@ fn unite_tip_beads(
         best = Some((next, next_report, balls));
     }
     Ok(best)
+}
+
+/// Whether `mesh`, its points rounded to single precision (as an STL or
+/// 3MF file holds them), has triangle pairs that cross.
+fn crosses_in_single_precision(mesh: &crate::mesh::Mesh) -> bool {
+    let mut rounded = crate::mesh::Mesh::new(
+        mesh.positions
+            .iter()
+            .map(|p| p.as_vec3().as_dvec3())
+            .collect(),
+        mesh.triangles.clone(),
+    );
+    rounded.attributes = Default::default();
+    let bvh = Bvh::build(&rounded);
+    check::watertight::analyse(&rounded, &bvh)
+        .0
+        .self_intersections
+        > 0
 }
 
 /// Why a thicker wall would not mend what `report` found, if it would not:
