@@ -390,14 +390,13 @@ fn unite_tip_beads(
 /// Whether `mesh`, its points rounded to single precision (as an STL or
 /// 3MF file holds them), has triangle pairs that cross.
 fn crosses_in_single_precision(mesh: &crate::mesh::Mesh) -> bool {
-    let mut rounded = crate::mesh::Mesh::new(
+    let rounded = crate::mesh::Mesh::new(
         mesh.positions
             .iter()
             .map(|p| p.as_vec3().as_dvec3())
             .collect(),
         mesh.triangles.clone(),
     );
-    rounded.attributes = Default::default();
     let bvh = Bvh::build(&rounded);
     check::watertight::analyse(&rounded, &bvh)
         .0

@@ -64,9 +64,9 @@ pub struct Bead {
 }
 
 /// The balls for the vertices flagged `thin` of `mesh` (`normals` its
-/// area-weighted ones, `params` its vertex parameters, if any) for a
-/// profile's minimum wall; `None` when there would be more than
-/// [`MAX_BEADS`].
+/// area-weighted ones; each ball carries its vertex's parameters, if the
+/// mesh has them) for a profile's minimum wall; `None` when there would be
+/// more than [`MAX_BEADS`].
 pub fn place_beads(
     mesh: &Mesh,
     thin: &[bool],

@@ -55,6 +55,13 @@ pub struct ShellArgs {
 }
 
 impl ShellArgs {
+    /// Whether a shell made from these arguments gets its thin tips blunted
+    /// (`prepare::mend_thin_tips`) where a profile judges it: not when the
+    /// wall was given (it is judged as given) nor with --keep-apex.
+    pub fn blunts_tips(&self) -> bool {
+        self.thickness_mm.is_none() && !self.keep_apex
+    }
+
     pub fn overrides(&self) -> SpecOverrides {
         SpecOverrides {
             size_mm: self.size_mm,

@@ -60,8 +60,14 @@ pub fn run(args: PrintArgs) -> Result<ExitCode> {
         output_path(p, &["png"], "--preview", args.overwrite)?;
     }
     let (mut input, label) = input_mesh(&args.shell, &profile)?;
-    let mend = args.shell.thickness_mm.is_none() && !args.shell.keep_apex;
-    let Some(up) = check_first(&mut input, &label, &profile, &args.settings, mend)? else {
+    let Some(up) = check_first(
+        &mut input,
+        &label,
+        &profile,
+        &args.settings,
+        args.shell.blunts_tips(),
+    )?
+    else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
     let opts = SliceOptions::new(&profile, &overrides, label)?.with_up(up);

@@ -296,8 +296,14 @@ pub fn run(args: &SliceArgs) -> Result<ExitCode> {
     let clock = std::time::Instant::now();
     let (mut input, label) = input_mesh(&args.shell, &profile)?;
     let shell_s = clock.elapsed().as_secs_f64();
-    let mend = args.shell.thickness_mm.is_none() && !args.shell.keep_apex;
-    let Some(up) = check_first(&mut input, &label, &profile, &args.settings, mend)? else {
+    let Some(up) = check_first(
+        &mut input,
+        &label,
+        &profile,
+        &args.settings,
+        args.shell.blunts_tips(),
+    )?
+    else {
         return Ok(ExitCode::from(crate::exit::FAILURE));
     };
     let check_s = clock.elapsed().as_secs_f64() - shell_s;
