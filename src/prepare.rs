@@ -10,6 +10,7 @@ use crate::mesh::beads;
 use crate::mesh::build::{Solid, build_solid};
 use crate::mesh::bvh::Bvh;
 use crate::mesh::fuse::MERGE_REL;
+use crate::mesh::repair;
 use crate::mesh::tessellate::TessellationOptions;
 use crate::printer::Profile;
 use crate::shell::spec::ShellSpec;
@@ -358,16 +359,19 @@ fn unite_tip_beads(
             let mut next = current.clone();
             next.mesh = united;
             next.rest_on_bed();
-            // Balls meeting the wall at a shallow angle can leave points so
-            // close that single precision moves them across each other
-            // (terebra and oxystele on resin-msla: 2–8 crossing pairs in
-            // the STL, none in the mesh): the round must not cross as the
-            // file will hold it either.
-            if crosses_in_single_precision(&next.mesh) {
-                continue;
-            }
+            // The boolean's slivers collapsed, as the fusion's are, where
+            // the solid now lies (moving it rounds its points again).
+            repair::collapse_flawed_edges(
+                &mut next.mesh,
+                repair::SLIVER_OF_TOLERANCE * current.chord_tol_mm,
+            );
+            // Judged as its file will hold it (`check_solid` rounds and
+            // welds): balls meeting the wall at a shallow angle can leave
+            // points so close that single precision moves them across each
+            // other (terebra and oxystele on resin-msla: 2–8 crossing pairs
+            // in the STL, none in the mesh).
             let next_report = check::check_solid(&next, profile, opts)?;
-            if next_report.watertight.self_intersections == 0 {
+            if next_report.watertight.ok && next_report.watertight.self_intersections == 0 {
                 outcome = Some((next, next_report));
                 break;
             }
@@ -385,23 +389,6 @@ fn unite_tip_beads(
         best = Some((next, next_report, balls));
     }
     Ok(best)
-}
-
-/// Whether `mesh`, its points rounded to single precision (as an STL or
-/// 3MF file holds them), has triangle pairs that cross.
-fn crosses_in_single_precision(mesh: &crate::mesh::Mesh) -> bool {
-    let rounded = crate::mesh::Mesh::new(
-        mesh.positions
-            .iter()
-            .map(|p| p.as_vec3().as_dvec3())
-            .collect(),
-        mesh.triangles.clone(),
-    );
-    let bvh = Bvh::build(&rounded);
-    check::watertight::analyse(&rounded, &bvh)
-        .0
-        .self_intersections
-        > 0
 }
 
 /// Why a thicker wall would not mend what `report` found, if it would not:

@@ -1364,13 +1364,16 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ),
         // Fused, their siphonal tips and cut spires blunted with balls.
         ("conus", &ALL[..4]),
+        // Terebra and oxystele on resin-msla, ancilla on resin-msla and
+        // hp-mjf-color and achatina on hp-mjf-color once the boolean's
+        // slivers are collapsed and the solid judged as its file holds it.
+        ("terebra", &ALL[..4]),
         (
-            "terebra",
+            "achatina",
             &["fdm-pla-0.4", "fdm-pla-0.4-mmu", "hp-mjf-color"][..],
         ),
-        ("achatina", &ALL[..2]),
-        ("ancilla", &ALL[..2]),
-        ("oxystele", &ALL[3..]),
+        ("ancilla", &ALL[..4]),
+        ("oxystele", &ALL[2..]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))

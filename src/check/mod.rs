@@ -89,7 +89,19 @@ fn check_any(
     timings.bvh_s = clock.elapsed().as_secs_f64();
 
     let clock = std::time::Instant::now();
-    let (watertight, flags) = watertight::analyse(mesh, &bvh);
+    let (mut watertight, mut flags) = watertight::analyse(mesh, &bvh);
+    // A shell generated here is judged as its file will hold it
+    // (`mesh::written`): clean in double precision, it can weld or cross
+    // once rounded. A reader's mesh already is what its file held.
+    if origin == Origin::Generated
+        && watertight.ok
+        && watertight.self_intersections == 0
+        && crate::mesh::written::flaws_as_written(mesh) > 0
+    {
+        let written = crate::mesh::written::as_written(mesh);
+        (watertight, flags) =
+            watertight::analyse(&written, &crate::mesh::bvh::Bvh::build(&written));
+    }
     timings.watertight_s = clock.elapsed().as_secs_f64();
 
     let clock = std::time::Instant::now();

@@ -15,9 +15,11 @@ mod lip_dome;
 pub use lip::{APEX_DOME_RINGS, BEAD_POINTS as LIP_BEAD_POINTS};
 pub use lip_dome::LIP_DOME_RINGS;
 mod pieces;
+pub mod repair;
 mod strips;
 pub mod tessellate;
 mod whorls;
+pub mod written;
 
 use glam::DVec3;
 use rayon::prelude::*;

@@ -15,6 +15,7 @@ use crate::mesh::columella::{self, Columella};
 use crate::mesh::fuse::{MERGE_REL, unite_pieces};
 use crate::mesh::io::ply::write_ply;
 use crate::mesh::pieces::{Cut, CutPlan, crossing_pairs, cut_for_fusion};
+use crate::mesh::repair;
 use crate::mesh::strips::Assembly;
 use crate::mesh::{Mesh, Sheet, VertexParam};
 use crate::shell::body::ShellBody;
@@ -92,6 +93,7 @@ pub(crate) fn fuse_whorls(
     let mut first_crossing = 0;
     let mut attempts = 0;
     let mut boolean_s = 0.0;
+    let mut collapsed = 0;
     // The last cut's phase, its placed pieces (the columella's cores
     // among them) and how many pieces it made: kept while the next union
     // tries the same cut at another collapse length.
@@ -155,9 +157,16 @@ pub(crate) fn fuse_whorls(
         };
         let n = *n;
         let boolean_clock = std::time::Instant::now();
-        let united = unite_pieces(pieces, merge_rel)?;
+        let mut united = unite_pieces(pieces, merge_rel)?;
         boolean_s += boolean_clock.elapsed().as_secs_f64();
-        let crossing = crossing_pairs(&united, &Bvh::build(&united));
+        // Its slivers collapsed (`repair`), and judged as its file will
+        // hold it too.
+        let mend = repair::collapse_flawed_edges(
+            &mut united,
+            repair::SLIVER_OF_TOLERANCE * rows.chord_tol_mm,
+        );
+        collapsed += mend.collapsed;
+        let crossing = mend.flaws_left;
         if attempt == 0 {
             first_crossing = crossing;
         }
@@ -178,18 +187,22 @@ pub(crate) fn fuse_whorls(
         ),
     };
     let core_note = columella.map(|c| c.1).unwrap_or_default();
+    let slivers = match collapsed {
+        0 => String::new(),
+        k => format!("; {k} sliver edges of crossing triangles collapsed"),
+    };
     let retried = match (attempts, crossing) {
         (1, _) => String::new(),
         (_, 0) => format!(
-            " (united {} times: the boolean's first union crossed itself in {first_crossing} triangle pairs)",
+            " (united {} times: the boolean's first union had {first_crossing} crossing triangle pairs or edges its file welds, slivers collapsed)",
             attempts
         ),
         (_, k) => format!(
-            " (united {attempts} times; the best union still crosses itself in {k} triangle pairs, first {first_crossing}: a limitation of the boolean on this shell)"
+            " (united {attempts} times; the best union still has {k} crossing triangle pairs or edges its file welds, first {first_crossing}: a limitation of the boolean on this shell)"
         ),
     };
     let note = format!(
-        "whorls fused: {n} pieces united, {triangles_in} → {} triangles, in {:.1} s ({boolean_s:.1} s of it the boolean){retried}{misplaced}; {core_note}",
+        "whorls fused: {n} pieces united, {triangles_in} → {} triangles, in {:.1} s ({boolean_s:.1} s of it the boolean){retried}{slivers}{misplaced}; {core_note}",
         united.triangles.len(),
         clock.elapsed().as_secs_f64()
     );
