@@ -20,8 +20,10 @@ pub const FIX_ROUNDS: usize = 4;
 /// `fix` thickens the wall to at most this many times the profile's
 /// minimum: thinner spots that remain are the shape's own (a sharp apex).
 pub const FIX_MAX_WALLS: f64 = 2.0;
-/// Most rounds of beads `fix` unites with thin tips.
-pub const BEAD_ROUNDS: usize = 3;
+/// Most rounds of beads `fix` unites with thin tips (each kept only if it
+/// leaves less thin area; lyria on fdm-pla-0.4 took five, then one of
+/// the second shape: 14.8, 5.7, 2.6, 1.2, 0.02, 0 mm² after each).
+pub const BEAD_ROUNDS: usize = 6;
 /// The collapse lengths a round's union is tried at in turn (shares of the
 /// solid's size), while it comes back crossing itself.
 const BEAD_MERGE_RELS: [f64; 2] = [MERGE_REL, 3.0 * MERGE_REL];
@@ -284,10 +286,14 @@ pub fn mend_thin_tips(
         return Ok(None);
     }
     let before = report.thickness.below_min_area_mm2;
-    Ok(unite_tip_beads(solid, report, profile, opts)?.map(|(solid, report, beads)| {
+    Ok(unite_tip_beads(solid, report, profile, opts)?.map(|(solid, report, beads, (least, most))| {
+        let sizes = if most > least {
+            format!("{least:.2}–{most:.2}")
+        } else {
+            format!("{most:.2}")
+        };
         let note = format!(
-            "thin tips mended: {beads} balls {:.2} mm across united where walls read under {} mm ({before:.2} mm² → {:.2} mm² thin){}",
-            2.0 * beads::BEAD_RADIUS_WALLS * profile.min_wall_mm,
+            "thin tips mended: {beads} balls {sizes} mm across united where walls read under {} mm ({before:.2} mm² → {:.2} mm² thin){}",
             profile.min_wall_mm,
             report.thickness.below_min_area_mm2,
             if report.pass { "" } else { "; what is left is thin elsewhere" },
@@ -297,16 +303,17 @@ pub fn mend_thin_tips(
 }
 
 /// The rounds of [`mend_thin_tips`]: the last solid kept, its check and
-/// the balls united in all.
+/// the balls united in all and the least and most across. A round tries the balls' shapes in turn
+/// ([`beads::BEAD_SHAPES`]) until one leaves less thin area.
 fn unite_tip_beads(
     solid: &Solid,
     report: &Report,
     profile: &Profile,
     opts: &CheckOptions,
-) -> Result<Option<(Solid, Report, usize)>> {
+) -> Result<Option<(Solid, Report, usize, (f64, f64))>> {
     let min_wall = profile.min_wall_mm;
     let mut best: Option<(Solid, Report, usize)> = None;
-    let mut balls = 0;
+    let (mut balls, mut least, mut most) = (0, f64::INFINITY, 0.0f64);
     let volume_cap = (1.0 + beads::MAX_ADDED_VOLUME_SHARE) * solid.mesh.signed_volume();
     for _ in 0..BEAD_ROUNDS {
         let (current, current_report) = best.as_ref().map_or((solid, report), |m| (&m.0, &m.1));
@@ -331,64 +338,86 @@ fn unite_tip_beads(
             .iter()
             .map(|t| t.is_finite() && thickness::is_thin(*t, min_wall))
             .collect();
-        let normals = thickness::vertex_normals(mesh);
-        let Some(placed) = beads::place_beads(mesh, &thin, &normals, min_wall) else {
-            break;
-        };
-        if placed.is_empty() {
+        if !thin.contains(&true) {
             break;
         }
-        // The union again at a longer collapse length while it comes back
-        // crossing itself, as the fusion's is. (Achatina on hp-mjf-color
-        // keeps 3 crossing pairs at either, and with the balls' grids
-        // turned: near the axis at the apex top, away from every ball,
-        // where the fused solid goes through the boolean a second time.)
-        let mut outcome = None;
-        for merge_rel in BEAD_MERGE_RELS {
-            let Ok(united) = beads::unite_beads(mesh, &placed, current.chord_tol_mm, merge_rel)
+        let normals = thickness::vertex_normals(mesh);
+        let mut kept = None;
+        for shape in beads::BEAD_SHAPES {
+            let Some(placed) = beads::place_beads(mesh, &thin, &normals, min_wall, shape) else {
+                continue;
+            };
+            if placed.is_empty() {
+                continue;
+            }
+            let Some((next, next_report)) =
+                unite_round(current, &placed, profile, opts, volume_cap)?
             else {
                 continue;
             };
-            // Within the triangle budget and the volume they may add,
-            // before the check is run.
-            if united.triangles.len() as u64 > current.max_triangles
-                || united.signed_volume() > volume_cap
+            if next_report.thickness.below_min_area_mm2
+                < current_report.thickness.below_min_area_mm2
             {
-                break;
-            }
-            let mut next = current.clone();
-            next.mesh = united;
-            next.rest_on_bed();
-            // The boolean's slivers collapsed, as the fusion's are, where
-            // the solid now lies (moving it rounds its points again).
-            repair::collapse_flawed_edges(
-                &mut next.mesh,
-                repair::SLIVER_OF_TOLERANCE * current.chord_tol_mm,
-            );
-            // Judged as its file will hold it (`check_solid` rounds and
-            // welds): balls meeting the wall at a shallow angle can leave
-            // points so close that single precision moves them across each
-            // other (terebra and oxystele on resin-msla: 2–8 crossing pairs
-            // in the STL, none in the mesh).
-            let next_report = check::check_solid(&next, profile, opts)?;
-            if next_report.watertight.ok && next_report.watertight.self_intersections == 0 {
-                outcome = Some((next, next_report));
+                kept = Some((next, next_report, placed.len()));
+                let across = 2.0 * shape.radius_walls * min_wall;
+                (least, most) = (least.min(across), most.max(across));
                 break;
             }
         }
-        let Some((next, next_report)) = outcome else {
+        let Some((next, next_report, placed)) = kept else {
             break;
         };
-        let better = next_report.watertight.ok
-            && next_report.thickness.below_min_area_mm2
-                < current_report.thickness.below_min_area_mm2;
-        if !better {
-            break;
-        }
-        balls += placed.len();
+        balls += placed;
         best = Some((next, next_report, balls));
     }
-    Ok(best)
+    Ok(best.map(|(solid, report, balls)| (solid, report, balls, (least, most))))
+}
+
+/// `current` united with the balls `placed`, set on the bed, its slivers
+/// collapsed, and its check; `None` if the union would pass the triangle
+/// budget or `volume_cap`, or comes back crossing itself or not one closed
+/// solid at every collapse length tried.
+fn unite_round(
+    current: &Solid,
+    placed: &[beads::Bead],
+    profile: &Profile,
+    opts: &CheckOptions,
+    volume_cap: f64,
+) -> Result<Option<(Solid, Report)>> {
+    // The union again at a longer collapse length while it comes back
+    // crossing itself, as the fusion's is.
+    for merge_rel in BEAD_MERGE_RELS {
+        let Ok(united) = beads::unite_beads(&current.mesh, placed, current.chord_tol_mm, merge_rel)
+        else {
+            continue;
+        };
+        // Within the triangle budget and the volume they may add, before
+        // the check is run.
+        if united.triangles.len() as u64 > current.max_triangles
+            || united.signed_volume() > volume_cap
+        {
+            return Ok(None);
+        }
+        let mut next = current.clone();
+        next.mesh = united;
+        next.rest_on_bed();
+        // The boolean's slivers collapsed, as the fusion's are, where the
+        // solid now lies (moving it rounds its points again).
+        repair::collapse_flawed_edges(
+            &mut next.mesh,
+            repair::SLIVER_OF_TOLERANCE * current.chord_tol_mm,
+        );
+        // Judged as its file will hold it (`check_solid` rounds and welds):
+        // balls meeting the wall at a shallow angle can leave points so
+        // close that single precision moves them across each other
+        // (terebra and oxystele on resin-msla: 2–8 crossing pairs in the
+        // STL, none in the mesh).
+        let report = check::check_solid(&next, profile, opts)?;
+        if report.watertight.ok && report.watertight.self_intersections == 0 {
+            return Ok(Some((next, report)));
+        }
+    }
+    Ok(None)
 }
 
 /// Why a thicker wall would not mend what `report` found, if it would not:

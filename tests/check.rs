@@ -1368,12 +1368,12 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         // hp-mjf-color and achatina on hp-mjf-color once the boolean's
         // slivers are collapsed and the solid judged as its file holds it.
         ("terebra", &ALL[..4]),
-        (
-            "achatina",
-            &["fdm-pla-0.4", "fdm-pla-0.4-mmu", "hp-mjf-color"][..],
-        ),
         ("ancilla", &ALL[..4]),
-        ("oxystele", &ALL[2..]),
+        // Achatina on resin-msla, oxystele and lyria on the fdm profiles
+        // once a round may try larger and smaller balls, for six rounds.
+        ("achatina", &ALL[..4]),
+        ("oxystele", &ALL[..]),
+        ("lyria", &ALL[..2]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))

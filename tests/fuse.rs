@@ -399,7 +399,7 @@ fn thin_vertices(mesh: &Mesh, min_wall: f64) -> Vec<bool> {
 #[test]
 fn beads_mend_a_knife_edge_into_one_clean_solid() {
     use shellprint::check::thickness::vertex_normals;
-    use shellprint::mesh::beads::{place_beads, unite_beads};
+    use shellprint::mesh::beads::{BEAD_SHAPES, place_beads, unite_beads};
     use shellprint::mesh::fuse::MERGE_REL;
     let min_wall = 0.8;
     let lens = lens_prism(40.0, 10.0, 10.0, 40, 50);
@@ -412,7 +412,14 @@ fn beads_mend_a_knife_edge_into_one_clean_solid() {
         if !thin.contains(&true) {
             break;
         }
-        let beads = place_beads(&mesh, &thin, &vertex_normals(&mesh), min_wall).unwrap();
+        let beads = place_beads(
+            &mesh,
+            &thin,
+            &vertex_normals(&mesh),
+            min_wall,
+            BEAD_SHAPES[0],
+        )
+        .unwrap();
         balls_volume += beads
             .iter()
             .map(|b| 4.0 / 3.0 * std::f64::consts::PI * b.radius_mm.powi(3))

@@ -27,10 +27,36 @@ use glam::DVec3;
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};
 
-/// A ball's radius, in minimum walls.
-pub const BEAD_RADIUS_WALLS: f64 = 1.0;
-/// How deep a ball's centre is set under the thin vertex, in minimum walls.
-pub const BEAD_DEPTH_WALLS: f64 = 0.75;
+/// A ball's size and where it is set, in minimum walls.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeadShape {
+    pub radius_walls: f64,
+    /// How deep its centre is set under the thin vertex.
+    pub depth_walls: f64,
+}
+
+/// The shapes a round of balls tries in turn, until one leaves less thin
+/// area. The first blunts most tips. Where a round of it leaves a thin
+/// rim where it meets a wedge further on, the next, larger and set
+/// deeper, reaches over it (lyria on fdm-pla-0.4: five rounds took 46.5
+/// mm² down to 0.02, and the sixth ball of the first shape left 0.09);
+/// where that does not either, a small one set shallow fills the last
+/// notch (oxystele on fdm-pla-0.4: 0.02 mm², 0.18 mm thin, after three
+/// rounds of the first).
+pub const BEAD_SHAPES: [BeadShape; 3] = [
+    BeadShape {
+        radius_walls: 1.0,
+        depth_walls: 0.75,
+    },
+    BeadShape {
+        radius_walls: 1.5,
+        depth_walls: 1.0,
+    },
+    BeadShape {
+        radius_walls: 0.6,
+        depth_walls: 0.4,
+    },
+];
 /// At most this many balls per solid: more thin spots than that are walls
 /// too thin, not tips, and the wall is what must change.
 pub const MAX_BEADS: usize = 400;
@@ -65,16 +91,17 @@ pub struct Bead {
 
 /// The balls for the vertices flagged `thin` of `mesh` (`normals` its
 /// area-weighted ones; each ball carries its vertex's parameters, if the
-/// mesh has them) for a profile's minimum wall; `None` when there would be
-/// more than [`MAX_BEADS`].
+/// mesh has them) of `shape` for a profile's minimum wall; `None` when
+/// there would be more than [`MAX_BEADS`].
 pub fn place_beads(
     mesh: &Mesh,
     thin: &[bool],
     normals: &[DVec3],
     min_wall_mm: f64,
+    shape: BeadShape,
 ) -> Option<Vec<Bead>> {
-    let radius = BEAD_RADIUS_WALLS * min_wall_mm;
-    let depth = BEAD_DEPTH_WALLS * min_wall_mm;
+    let radius = shape.radius_walls * min_wall_mm;
+    let depth = shape.depth_walls * min_wall_mm;
     let merge = MERGE_OF_RADIUS * radius;
     let params = mesh.attributes.params.as_deref();
     let cell = |p: DVec3| (p / merge).floor().as_ivec3().to_array();
@@ -234,7 +261,7 @@ mod tests {
             .collect();
         let mesh = Mesh::new(positions, vec![]);
         let normals = vec![DVec3::Z; 10];
-        let beads = place_beads(&mesh, &[true; 10], &normals, 1.0).unwrap();
+        let beads = place_beads(&mesh, &[true; 10], &normals, 1.0, BEAD_SHAPES[0]).unwrap();
         // 0.9 mm of vertices, a ball per half a radius (0.5 mm): two.
         assert_eq!(beads.len(), 2, "{beads:?}");
         assert!((beads[0].centre - DVec3::new(0.0, 0.0, -0.75)).length() < 1e-12);
@@ -243,6 +270,6 @@ mod tests {
             .collect();
         let mesh = Mesh::new(far, vec![]);
         let n = vec![DVec3::Z; MAX_BEADS + 1];
-        assert!(place_beads(&mesh, &vec![true; MAX_BEADS + 1], &n, 1.0).is_none());
+        assert!(place_beads(&mesh, &vec![true; MAX_BEADS + 1], &n, 1.0, BEAD_SHAPES[0]).is_none());
     }
 }
