@@ -286,7 +286,13 @@ pub fn mend_thin_tips(
         return Ok(None);
     }
     let before = report.thickness.below_min_area_mm2;
-    Ok(unite_tip_beads(solid, report, profile, opts)?.map(|(solid, report, beads, (least, most))| {
+    Ok(unite_tip_beads(solid, report, profile, opts)?.map(|kept| {
+        let TipRounds {
+            solid,
+            report,
+            balls: beads,
+            across_mm: (least, most),
+        } = kept;
         let sizes = if most > least {
             format!("{least:.2}–{most:.2}")
         } else {
@@ -302,15 +308,24 @@ pub fn mend_thin_tips(
     }))
 }
 
-/// The rounds of [`mend_thin_tips`]: the last solid kept, its check and
-/// the balls united in all and the least and most across. A round tries the balls' shapes in turn
-/// ([`beads::BEAD_SHAPES`]) until one leaves less thin area.
+/// What the rounds of balls kept: the last solid and its check, the balls
+/// united in all, and the least and most across of them.
+struct TipRounds {
+    solid: Solid,
+    report: Report,
+    balls: usize,
+    across_mm: (f64, f64),
+}
+
+/// The rounds of [`mend_thin_tips`]; `None` if none was kept. A round
+/// tries the balls' shapes in turn ([`beads::BEAD_SHAPES`]) until one
+/// leaves less thin area.
 fn unite_tip_beads(
     solid: &Solid,
     report: &Report,
     profile: &Profile,
     opts: &CheckOptions,
-) -> Result<Option<(Solid, Report, usize, (f64, f64))>> {
+) -> Result<Option<TipRounds>> {
     let min_wall = profile.min_wall_mm;
     let mut best: Option<(Solid, Report, usize)> = None;
     let (mut balls, mut least, mut most) = (0, f64::INFINITY, 0.0f64);
@@ -370,7 +385,12 @@ fn unite_tip_beads(
         balls += placed;
         best = Some((next, next_report, balls));
     }
-    Ok(best.map(|(solid, report, balls)| (solid, report, balls, (least, most))))
+    Ok(best.map(|(solid, report, balls)| TipRounds {
+        solid,
+        report,
+        balls,
+        across_mm: (least, most),
+    }))
 }
 
 /// `current` united with the balls `placed`, set on the bed, its slivers
