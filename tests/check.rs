@@ -1330,12 +1330,12 @@ fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
 /// `generate --profile` writes each, and the project's check of the
 /// written STL — area-weighted normals, not the analytic shortcut —
 /// passes with one closed shell, no crossing pairs, at most 1 M triangles
-/// and 64 MB. Nautilus, argonauta, turritella (all but sandstone-cjp)
-/// and oliva (fdm-pla-0.4, hp-mjf-color) are fused whorls (nautilus and argonauta for sandstone-cjp
-/// after the default fix thickened their wall); conus, terebra, achatina,
-/// ancilla, oxystele and oliva on sandstone-cjp pass once their thin tips
-/// are blunted with balls; the relief presets have their own test
-/// (`tests/relief.rs`).
+/// and 64 MB. Nautilus, argonauta, turritella and oliva are fused whorls
+/// (nautilus and argonauta for sandstone-cjp after the default fix
+/// thickened their wall); conus, terebra, achatina, ancilla, oxystele,
+/// lyria, epitonium, and oliva and turritella on sandstone-cjp pass once
+/// their thin tips are blunted with balls; the relief presets have their
+/// own test (`tests/relief.rs`).
 #[test]
 fn the_presets_that_print_pass_the_check_of_their_written_file() {
     use rayon::prelude::*;
@@ -1354,8 +1354,9 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ("patella", &ALL[..]),
         ("nautilus", &ALL[..]),
         ("argonauta", &ALL[..]),
-        // Fused, with its columella filled and a fold of the lip beaded.
-        ("turritella", &ALL[..4]),
+        // Fused, with its columella filled and a fold of the lip beaded
+        // (on sandstone-cjp its tips blunted with balls too).
+        ("turritella", &ALL[..]),
         // Fused, its chord corners rounded (the spire's first turn); its
         // siphonal tip blunted with balls on sandstone-cjp.
         (
@@ -1368,12 +1369,15 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         // hp-mjf-color and achatina on hp-mjf-color once the boolean's
         // slivers are collapsed and the solid judged as its file holds it.
         ("terebra", &ALL[..4]),
-        ("ancilla", &ALL[..4]),
-        // Achatina on resin-msla, oxystele and lyria on the fdm profiles
-        // once a round may try larger and smaller balls, for six rounds.
+        // Achatina on resin-msla, oxystele, lyria and epitonium on the fdm
+        // profiles, lyria on resin-msla and hp-mjf-color, ancilla and
+        // turritella on sandstone-cjp once a round may try larger and
+        // smaller balls, for six rounds.
+        ("ancilla", &ALL[..]),
         ("achatina", &ALL[..4]),
         ("oxystele", &ALL[..]),
-        ("lyria", &ALL[..2]),
+        ("lyria", &ALL[..4]),
+        ("epitonium", &ALL[..2]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))
