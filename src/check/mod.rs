@@ -93,14 +93,13 @@ fn check_any(
     // A shell generated here is judged as its file will hold it
     // (`mesh::written`): clean in double precision, it can weld or cross
     // once rounded. A reader's mesh already is what its file held.
-    if origin == Origin::Generated
-        && watertight.ok
-        && watertight.self_intersections == 0
-        && crate::mesh::written::flaws_as_written(mesh) > 0
-    {
+    if origin == Origin::Generated && watertight.ok && watertight.self_intersections == 0 {
         let written = crate::mesh::written::as_written(mesh);
-        (watertight, flags) =
+        let (as_written, written_flags) =
             watertight::analyse(&written, &crate::mesh::bvh::Bvh::build(&written));
+        if !as_written.ok || as_written.self_intersections > 0 {
+            (watertight, flags) = (as_written, written_flags);
+        }
     }
     timings.watertight_s = clock.elapsed().as_secs_f64();
 

@@ -19,8 +19,8 @@
 use crate::mesh::Mesh;
 use crate::mesh::bvh::Bvh;
 use crate::mesh::fan::star_centre;
-use crate::mesh::intersect;
 use crate::mesh::strips::{Assembly, RowRange};
+use crate::mesh::written;
 use crate::shell::body::polygon_normal;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -68,7 +68,7 @@ pub(crate) fn cut_for_fusion(
     let n = pieces.len();
     let crossings: Vec<Vec<(u32, u32)>> = pieces
         .par_iter()
-        .map(|p| crossings(p, &Bvh::build(p)))
+        .map(|p| written::crossings(p, &Bvh::build(p)))
         .collect();
     match crossings.iter().position(|c| !c.is_empty()) {
         None => Cut::Pieces(pieces),
@@ -92,7 +92,7 @@ pub(crate) fn cut_for_fusion(
 
 /// How many pairs of triangles of `mesh` (over its `bvh`) cross.
 pub(crate) fn crossing_pairs(mesh: &Mesh, bvh: &Bvh) -> usize {
-    crossings(mesh, bvh).len()
+    written::crossings(mesh, bvh).len()
 }
 
 /// Whether any triangle of `pairs` has a corner on the inner wall.
@@ -105,19 +105,6 @@ fn touches_inner_wall(mesh: &Mesh, pairs: &[(u32, u32)]) -> bool {
             .iter()
             .any(|&v| params[v as usize].sheet.bounds_cavity())
     })
-}
-
-/// The pairs of triangles of `mesh` that cross (degenerate ones aside).
-fn crossings(mesh: &Mesh, bvh: &Bvh) -> Vec<(u32, u32)> {
-    let degenerate: Vec<bool> = mesh
-        .triangles
-        .par_iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
-            (b - a).cross(c - a).length_squared() == 0.0
-        })
-        .collect();
-    intersect::crossing_pairs(mesh, bvh, &degenerate)
 }
 
 /// Cuts `whole` (its vertices and channels) into pieces.

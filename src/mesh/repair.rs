@@ -13,6 +13,7 @@
 //! triangle around it turns over, and the mesh tested again, for a few
 //! rounds.
 
+use crate::mesh::bvh::Bvh;
 use crate::mesh::written;
 use crate::mesh::{Mesh, Sheet};
 use glam::DVec3;
@@ -31,15 +32,9 @@ const ROUNDS: usize = 4;
 pub struct Mend {
     /// Edges collapsed in all.
     pub collapsed: usize,
-    /// Crossing pairs and welded edges left (as [`flaws`] counts them).
+    /// Crossing pairs (of the mesh and of it as written) and edges its
+    /// file breaks, left.
     pub flaws_left: usize,
-}
-
-/// Crossing triangle pairs of `mesh`, and those of it as written, plus
-/// its written form's open, non-manifold and misoriented edges: what a
-/// generated shell must have none of.
-pub fn flaws(mesh: &Mesh) -> usize {
-    crossing_triangles(mesh).1
 }
 
 /// Collapses edges shorter than `max_len_mm` of the triangles of `mesh`
@@ -74,12 +69,13 @@ pub fn collapse_flawed_edges(mesh: &mut Mesh, max_len_mm: f64) -> Mend {
 }
 
 /// The triangles (by index) that cross another in `mesh` or in its
-/// written form, or that its written form degenerates by welding, and the
-/// flaw count of [`flaws`].
+/// written form, or that its written form degenerates by welding; and
+/// how many flaws there are: those crossing pairs and the edges welding
+/// breaks.
 fn crossing_triangles(mesh: &Mesh) -> (Vec<u32>, usize) {
-    let own = written::crossings(mesh);
+    let own = written::crossings(mesh, &Bvh::build(mesh));
     let as_written = written::as_written(mesh);
-    let theirs = written::crossings(&as_written);
+    let theirs = written::crossings(&as_written, &Bvh::build(&as_written));
     let welded: Vec<u32> = as_written
         .triangles
         .iter()
@@ -87,12 +83,7 @@ fn crossing_triangles(mesh: &Mesh) -> (Vec<u32>, usize) {
         .filter(|(_, [a, b, c])| a == b || b == c || a == c)
         .map(|(t, _)| t as u32)
         .collect();
-    let topology = as_written.topology();
-    let count = own.len()
-        + theirs.len()
-        + topology.boundary_edges
-        + topology.nonmanifold_edges
-        + topology.misoriented_edges;
+    let count = own.len() + theirs.len() + written::broken_edges(&as_written);
     let mut bad: Vec<u32> = own
         .iter()
         .chain(&theirs)
@@ -279,7 +270,7 @@ mod tests {
         let (v, u) = (1 + 5 * 24 + 3, 1 + 5 * 24 + 4);
         let (pv, pu) = (mesh.positions[v], mesh.positions[u]);
         mesh.positions[v] = pu + 1e-4 * (pu - pv).normalize();
-        assert!(flaws(&mesh) > 0, "the fold crosses");
+        assert!(crossing_triangles(&mesh).1 > 0, "the fold crosses");
         let vertices = mesh.positions.len();
         let mend = collapse_flawed_edges(&mut mesh, 1e-3);
         assert_eq!(mend.flaws_left, 0, "{mend:?}");
@@ -306,7 +297,7 @@ mod tests {
         let (v, u) = (1 + 5 * 24 + 3, 1 + 5 * 24 + 4);
         let (pv, pu) = (mesh.positions[v], mesh.positions[u]);
         mesh.positions[v] = pu + 0.3 * (pu - pv).normalize();
-        let before = flaws(&mesh);
+        let before = crossing_triangles(&mesh).1;
         assert!(before > 0);
         let mend = collapse_flawed_edges(&mut mesh, 0.1);
         assert_eq!(mend.collapsed, 0);

@@ -25,21 +25,16 @@ pub fn as_written(mesh: &Mesh) -> Mesh {
     weld(&corners)
 }
 
-/// How many flaws `mesh` has once written and read back: open,
-/// non-manifold and misoriented edges, and crossing triangle pairs
-/// (degenerate triangles aside, as the check counts them).
-pub fn flaws_as_written(mesh: &Mesh) -> usize {
-    let written = as_written(mesh);
+/// The edges of `written` (a mesh as [`as_written`] reads it back) that
+/// are open, non-manifold or misoriented: where welding broke the solid.
+pub(crate) fn broken_edges(written: &Mesh) -> usize {
     let topology = written.topology();
-    topology.boundary_edges
-        + topology.nonmanifold_edges
-        + topology.misoriented_edges
-        + crossings(&written).len()
+    topology.boundary_edges + topology.nonmanifold_edges + topology.misoriented_edges
 }
 
-/// The pairs of triangles of `mesh` that cross, degenerate ones aside
-/// (two corners one vertex, or no area), as the check counts them.
-pub(crate) fn crossings(mesh: &Mesh) -> Vec<(u32, u32)> {
+/// The pairs of triangles of `mesh` (over its `bvh`) that cross,
+/// degenerate ones aside (two corners one vertex, or no area).
+pub(crate) fn crossings(mesh: &Mesh, bvh: &Bvh) -> Vec<(u32, u32)> {
     let degenerate: Vec<bool> = mesh
         .triangles
         .par_iter()
@@ -48,7 +43,7 @@ pub(crate) fn crossings(mesh: &Mesh) -> Vec<(u32, u32)> {
             a == b || b == c || a == c || (pb - pa).cross(pc - pa).length_squared() == 0.0
         })
         .collect();
-    intersect::crossing_pairs(mesh, &Bvh::build(mesh), &degenerate)
+    intersect::crossing_pairs(mesh, bvh, &degenerate)
 }
 
 #[cfg(test)]
@@ -70,7 +65,11 @@ mod tests {
     #[test]
     fn a_clean_solid_stays_clean_as_written() {
         let (p, t) = tetrahedron(DVec3::new(40.0, 40.0, 40.0));
-        assert_eq!(flaws_as_written(&Mesh::new(p, t)), 0);
+        let written = as_written(&Mesh::new(p, t));
+        assert_eq!(
+            broken_edges(&written) + crossings(&written, &Bvh::build(&written)).len(),
+            0
+        );
     }
 
     #[test]
@@ -87,6 +86,6 @@ mod tests {
         t.extend(u.iter().map(|f| [f[0] + base, f[2] + base, f[1] + base]));
         let mesh = Mesh::new(p, t);
         assert_eq!(mesh.topology().nonmanifold_edges, 0, "apart as computed");
-        assert!(flaws_as_written(&mesh) > 0);
+        assert!(broken_edges(&as_written(&mesh)) > 0);
     }
 }
