@@ -4,7 +4,7 @@
 //! edges and crossing pairs: achatina on resin-msla, fused with no
 //! crossing pair, read back with 2 non-manifold edges and 12 crossing
 //! pairs where the filled columella meets the cut apex (points closer
-//! than a single-precision step, 8 µm at 80 mm). Generated shells are
+//! than a single-precision step, 7.6 nm at 80 mm). Generated shells are
 //! judged, and their unions chosen, as the file will hold them.
 
 use crate::mesh::Mesh;
