@@ -1277,15 +1277,16 @@ fn generate_with_a_profile_makes_raup_printable_and_the_written_file_passes() {
 
 #[test]
 fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
-    // Natalina's whorls overlap and are not fused: the shell shellprint
-    // made crosses itself, which fails it; the same triangles read back from
-    // a file are a foreign mesh, whose overlapping parts print as a union.
+    // Periwinkle's whorls overlap and are not fused (its torus touches the
+    // axis): the shell shellprint made crosses itself, which fails it; the
+    // same triangles read back from a file are a foreign mesh, whose
+    // overlapping parts print as a union.
     let dir = tempfile::tempdir().unwrap();
-    let stl = dir.path().join("natalina.stl");
+    let stl = dir.path().join("periwinkle.stl");
     let out = generate_to(
         &[
             "--preset",
-            "natalina",
+            "periwinkle",
             "--profile",
             "hp-mjf-color",
             "--force",
@@ -1378,6 +1379,18 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ("oxystele", &ALL[..]),
         ("lyria", &ALL[..4]),
         ("epitonium", &ALL[..2]),
+        // Once a tilted aperture's inner wall is offset wholly in its
+        // plane: tonna fused; natalina solid (it gets no cavity).
+        ("tonna", &ALL[..3]),
+        (
+            "natalina",
+            &[
+                "fdm-pla-0.4",
+                "fdm-pla-0.4-mmu",
+                "resin-msla",
+                "sandstone-cjp",
+            ][..],
+        ),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))

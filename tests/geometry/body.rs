@@ -19,7 +19,6 @@ struct Reference {
     sigma: f64,
     t: f64,
     in_plane: bool,
-    meridian: bool,
 }
 
 impl Reference {
@@ -31,7 +30,6 @@ impl Reference {
             t: self.t,
             closed: self.outer.s_closed(),
             in_plane: self.in_plane,
-            meridian: self.meridian,
         }
     }
 
@@ -68,7 +66,6 @@ fn every_vertex_lies_where_the_definition_puts_it() {
             base: surfaces.base,
             t: solid.thickness_mm(),
             in_plane: crate::in_plane(solid),
-            meridian: crate::meridian(spec),
         };
         let params = solid.mesh.attributes.params.as_ref().unwrap();
         assert_eq!(params.len(), solid.mesh.positions.len(), "{name}");
@@ -124,7 +121,6 @@ fn trims_are_where_the_arc_offset_meets_the_chord_offset() {
             base: surfaces.base,
             t: solid.thickness_mm(),
             in_plane: crate::in_plane(solid),
-            meridian: crate::meridian(spec),
         };
         let (_, t1) = solid.body.theta_range();
         for k in 0..=8 {

@@ -43,13 +43,6 @@ pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
 
 /// Whether the body offsets its inner arc in the aperture's plane (README:
 /// open apertures of more than one whorl).
-/// Whether the spec's sections lie in planes through the coiling axis
-/// (Cortie's model with μ = Ω = 0; by the formula: the curve's (X, Y) then
-/// enter only the radial and axial coordinates).
-pub fn meridian(spec: &ShellSpec) -> bool {
-    matches!(&spec.model, ModelSpec::Cortie(c) if c.mu_deg == 0.0 && c.omega_deg == 0.0)
-}
-
 pub fn in_plane(solid: &Solid) -> bool {
     let (t0, t1) = solid.body.theta_range();
     !solid.body.closed() && t1 - t0 > solid.body.outer().whorl_period()
@@ -148,6 +141,80 @@ fn added_beyond_the_end_sections(solid: &Solid) -> (f64, f64) {
     (volume, allowance)
 }
 
+/// The volume the rounded chord corners take off the solid the integral
+/// measures (the mesh rounds each convex corner of the outer loop; the
+/// integral keeps the mitre): per row, the area between the corner's exact
+/// point and the loop's moved ([`Sheet::Derived`]) points with their two
+/// unmoved neighbours, swept along the corner's path to the next rows.
+fn rounded_corners_volume(solid: &Solid, outer: &dyn shellprint::shell::surface::Surface) -> f64 {
+    let mesh = &solid.mesh;
+    let params = mesh.attributes.params.as_ref().unwrap();
+    let place = solid.placement();
+    let mut rows: std::collections::BTreeMap<u64, Vec<usize>> = Default::default();
+    for (v, p) in params.iter().enumerate() {
+        if matches!(p.sheet, Sheet::Outer | Sheet::OuterChord | Sheet::Derived) {
+            rows.entry(p.theta.to_bits()).or_default().push(v);
+        }
+    }
+    // (θ, corner s) → (the corner's exact point, the area rounded off).
+    let mut corners: std::collections::BTreeMap<(u64, u64), (DVec3, f64)> = Default::default();
+    for (theta_bits, mut ring) in rows {
+        ring.sort_unstable();
+        let n = ring.len();
+        let derived = |k: usize| params[ring[k % n]].sheet == Sheet::Derived;
+        let Some(start) = (0..n).find(|&k| !derived(k)) else {
+            continue;
+        };
+        let mut k = start;
+        while k < start + n {
+            if !derived(k) {
+                k += 1;
+                continue;
+            }
+            let run_start = k;
+            while derived(k) {
+                k += 1;
+            }
+            let s = params[ring[run_start % n]].s;
+            let theta = f64::from_bits(theta_bits);
+            let c = outer.point(s, theta) + place;
+            let poly: Vec<DVec3> = std::iter::once(c)
+                .chain((run_start - 1..=k).map(|j| mesh.positions[ring[j % n]]))
+                .collect();
+            let twice: DVec3 = (0..poly.len())
+                .map(|i| (poly[i] - c).cross(poly[(i + 1) % poly.len()] - c))
+                .sum();
+            corners.insert((theta_bits, s.to_bits()), (c, 0.5 * twice.length()));
+        }
+    }
+    // Sweep each corner's area along its path: half the step to the row
+    // before and half to the row after (rows ordered by θ within a corner).
+    let mut by_corner: std::collections::BTreeMap<u64, Vec<(f64, DVec3, f64)>> = Default::default();
+    for ((tb, sb), (c, a)) in corners {
+        by_corner
+            .entry(sb)
+            .or_default()
+            .push((f64::from_bits(tb), c, a));
+    }
+    by_corner
+        .values_mut()
+        .map(|path| {
+            path.sort_by(|x, y| x.0.total_cmp(&y.0));
+            (0..path.len())
+                .map(|i| {
+                    let back = if i > 0 {
+                        path[i].1.distance(path[i - 1].1)
+                    } else {
+                        0.0
+                    };
+                    let on = path.get(i + 1).map_or(0.0, |q| q.1.distance(path[i].1));
+                    path[i].2 * 0.5 * (back + on)
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}
+
 /// Panels along θ for the outer wall: enough for the narrowest relief.
 fn outer_theta_panels(spec: &ShellSpec, theta: (f64, f64)) -> usize {
     let relief = match &spec.model {
@@ -199,7 +266,6 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
             t: solid.thickness_mm(),
             closed: surfaces.outer.s_closed(),
             in_plane: in_plane(solid),
-            meridian: meridian(spec),
         };
         let theta = surfaces.outer.theta_range();
         let panels = (arc_panels(spec), outer_theta_panels(spec, theta), 192);
@@ -209,19 +275,23 @@ fn every_preset_is_a_closed_sphere_whose_volume_matches_the_integral() {
         // integral ends at.
         let (beyond, allowance) = added_beyond_the_end_sections(solid);
         let got = solid.mesh.signed_volume() - beyond;
+        let rounded = rounded_corners_volume(solid, surfaces.outer.as_ref());
         // Every edge keeps within the chord tolerance of the surface, so the
         // mesh lies in a band of that width around it: the volumes differ by
-        // at most tolerance × area (plus the integral's own 0.1%).
+        // at most tolerance × area (plus the integral's own 0.1%), once what
+        // the rounded corners take off (the integral keeps the mitre) is
+        // added back: up to 2% of conch, whose cavity starts at turn 7 of 8.
         let area = solid.mesh.area();
         let bound = solid.chord_tol_mm * area + 0.001 * expected;
+        let off = got + rounded - expected;
         let line = format!(
-            "{name}: mesh volume {got:.1} mm³ (less {beyond:.1} mm³ beyond the end sections; allowed {allowance:.1} more), integral {expected:.1} mm³ (off {:.1} mm³, {:.3}%; bound {bound:.1} mm³ at {:.3} mm)",
-            (got - expected).abs(),
-            100.0 * (got - expected).abs() / expected,
+            "{name}: mesh volume {got:.1} mm³ (less {beyond:.1} mm³ beyond the end sections; allowed {allowance:.1} more; {rounded:.1} mm³ taken off at the rounded corners), integral {expected:.1} mm³ (off {:.1} mm³ once the corners are added back, {:.3}%; bound {bound:.1} mm³ at {:.3} mm)",
+            off.abs(),
+            100.0 * off.abs() / expected,
             solid.chord_tol_mm
         );
         eprintln!("{line}");
-        if got - expected < -bound || got - expected > bound + allowance {
+        if off < -bound || off > bound + allowance {
             failures.push(line);
         }
     }

@@ -55,10 +55,8 @@ pub struct Loops<'a> {
     pub closed: bool,
     /// The inner arc is offset within the aperture's plane (README: an open
     /// aperture of more than one whorl), t from the tangent plane (at most
-    /// 2t): wholly in the plane where it contains the axis (`meridian`),
-    /// else blended to the normal where the normal tilts 30°–60° out of it.
+    /// 2t).
     pub in_plane: bool,
-    pub meridian: bool,
 }
 
 impl Loops<'_> {
@@ -86,22 +84,15 @@ impl Loops<'_> {
         if !self.in_plane {
             return p - self.t * n;
         }
-        // The in-plane part of the normal, and how far along the blend of
-        // it and the normal the wall is t from the tangent plane.
+        // The in-plane part of the normal, and how far along it the wall
+        // is t from the tangent plane.
         let (_, u, w) = self.plane(theta);
         let d = n.dot(u) * u + n.dot(w) * w;
         if d.length() == 0.0 {
             return p - self.t * n;
         }
         let d = d.normalize();
-        let dir = if self.meridian {
-            d
-        } else {
-            let k = ((d.dot(n) - 0.5) / (0.866 - 0.5)).clamp(0.0, 1.0);
-            let k = k * k * (3.0 - 2.0 * k);
-            (k * d + (1.0 - k) * n).normalize()
-        };
-        p - self.t / dir.dot(n).max(0.5) * dir
+        p - self.t / d.dot(n).max(0.5) * d
     }
 
     /// The mean plane of the base loop at θ: origin and two axes.

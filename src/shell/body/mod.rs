@@ -97,9 +97,6 @@ pub struct ShellBody {
     apex_point: bool,
     placement: DVec3,
     overlap: WhorlOverlap,
-    /// Every section lies in a plane through the coiling axis (Cortie with
-    /// μ = Ω = 0): the inner wall may be offset wholly in that plane.
-    meridian: bool,
     /// What building the surfaces changed (relief lowered or blunted).
     notes: Vec<String>,
 }
@@ -192,10 +189,8 @@ impl ShellBody {
             apex_point: false,
             placement: DVec3::ZERO,
             overlap: WhorlOverlap::default(),
-            meridian: false,
             notes: Vec::new(),
         };
-        body.meridian = section::sections_contain_axis(body.base.as_ref(), theta_range);
         body.apex_point = body.loop_is_point(theta_range.0);
         body.cavity =
             fit::cavity_start(&body.walls(), theta_range, inner_turns).map(|theta_start| Cavity {
@@ -303,7 +298,6 @@ impl ShellBody {
             // pieces still crossed.
             in_plane: !self.closed
                 && self.theta_range.1 - self.theta_range.0 > self.outer.whorl_period(),
-            meridian: self.meridian,
         }
     }
 

@@ -6,20 +6,10 @@
 use crate::shell::surface::Surface;
 use glam::DVec3;
 
-/// The inner wall is offset within the aperture's plane where the base's
-/// normal tilts out of it by at most 30° (cos 0.866), along the normal
-/// where it tilts by 60° (cos 0.5) or more, blended between — unless the
-/// plane contains the coiling axis, where it is offset in the plane
-/// everywhere, reaching no farther than twice the wall
+/// The inner wall offset within the aperture's plane reaches no farther
+/// than the wall over this cosine: twice the wall
 /// ([`Walls::inner_offset_in`]).
-const IN_PLANE_OFFSET_COS: f64 = 0.866;
 const NORMAL_OFFSET_COS: f64 = 0.5;
-/// Sections at this many θ decide whether the planes contain the axis.
-const MERIDIAN_SAMPLES: usize = 5;
-/// How far off the axis (relative to the loop's distance from it) a
-/// plane may pass and still contain it, and how far its normal may tilt
-/// out of the horizontal: rounding, not geometry.
-const MERIDIAN_REL: f64 = 1e-9;
 
 /// Samples of a loop for its (length-weighted) centroid.
 const CENTROID_SAMPLES: usize = 1024;
@@ -33,12 +23,9 @@ pub struct Walls<'a> {
     pub sigma: f64,
     pub thickness_mm: f64,
     pub closed: bool,
-    /// Offset the inner wall within each aperture plane where the normal
-    /// allows ([`Walls::inner_offset_in`]) rather than along the normal.
+    /// Offset the inner wall within each aperture plane
+    /// ([`Walls::inner_offset_in`]) rather than along the normal.
     pub in_plane: bool,
-    /// The aperture planes contain the coiling axis: in the plane
-    /// everywhere, with no blend back to the normal.
-    pub meridian: bool,
 }
 
 impl std::fmt::Debug for Walls<'_> {
@@ -84,22 +71,20 @@ impl<'a> Walls<'a> {
     /// wall thickness. Otherwise as a section of the aperture's plane (unit
     /// normal `plane_normal`) sees it: along the in-plane part of the
     /// base's normal, as far as puts it the wall thickness from the base's
-    /// tangent plane. Offsetting along the 3-D normal steps out of the
-    /// plane wherever the normal tilts along growth, and near the coiling
-    /// axis the inner wall of one row then reaches past the next rows' and
-    /// folds through itself (measured: 4.4% of turritella's cavity, the
-    /// chord corners of nautilus and argonauta).
+    /// tangent plane, and at most twice the wall. Offsetting along the 3-D
+    /// normal steps out of the plane wherever the normal tilts along
+    /// growth, and where the sweep barely leaves the plane the inner wall
+    /// of one row then reaches past the next rows' and folds through
+    /// itself: near the coiling axis in a plane through it (4.4% of
+    /// turritella's cavity, the chord corners of nautilus and argonauta),
+    /// and near the line a tilted plane folds about (natalina, conch,
+    /// tonna, boat-ear-moon: their inner arc crossed the inner chord, which
+    /// lies in the plane, in 1 730–8 028 triangle pairs on fdm-pla-0.4).
     ///
-    /// Where the normal tilts far out of the plane, two cases. A plane
-    /// through the coiling axis (`meridian`: sections at different θ meet
-    /// only on the axis) is kept wholly, reaching at most twice the wall:
-    /// the normal tilts that far exactly near the axis, and a first version
-    /// that blended back to the 3-D normal there left the plane by up to
-    /// 0.5 rad of θ and crossed the inner chord (achatina, oxystele, tonna,
-    /// lyria: every piece with a cavity crossed itself). A tilted plane
-    /// (natalina, conch, boat-ear-moon) blends to the normal where it tilts
-    /// 30°–60° out: kept in such a plane, the wall lost its nesting and
-    /// natalina's volume came out 30% off its integral.
+    /// A first version blended back to the 3-D normal where it tilts far
+    /// out of the plane; near the axis that left the plane by up to 0.5 rad
+    /// of θ and crossed the inner chord (achatina, oxystele, tonna, lyria:
+    /// every piece with a cavity crossed itself).
     pub fn inner_offset_in(&self, s: f64, theta: f64, plane_normal: DVec3) -> (DVec3, DVec3) {
         let e = self.base.eval(s, theta);
         let n = self.sigma * e.normal();
@@ -107,18 +92,8 @@ impl<'a> Walls<'a> {
         if !self.in_plane || d == DVec3::ZERO {
             return (e.p - self.thickness_mm * n, -n);
         }
-        let cos = d.dot(n);
-        let v = if self.meridian {
-            d
-        } else {
-            let w = ((cos - NORMAL_OFFSET_COS) / (IN_PLANE_OFFSET_COS - NORMAL_OFFSET_COS))
-                .clamp(0.0, 1.0);
-            let w = w * w * (3.0 - 2.0 * w);
-            (w * d + (1.0 - w) * n).normalize_or_zero()
-        };
-        // v·n ≥ NORMAL_OFFSET_COS wherever v is not n itself.
-        let reach = self.thickness_mm / v.dot(n).max(NORMAL_OFFSET_COS);
-        (e.p - reach * v, -n)
+        let reach = self.thickness_mm / d.dot(n).max(NORMAL_OFFSET_COS);
+        (e.p - reach * d, -n)
     }
 
     /// The outer chord's point at λ (open apertures): from the aperture's
@@ -362,23 +337,6 @@ impl<'a> Section<'a> {
             None
         }
     }
-}
-
-/// Whether the base's sections lie in planes through the coiling axis (the
-/// model's z-axis): each plane's normal horizontal and the plane through
-/// the axis, at a few θ.
-pub(super) fn sections_contain_axis(base: &dyn Surface, theta_range: (f64, f64)) -> bool {
-    let (s0, s1) = base.s_range();
-    (0..MERIDIAN_SAMPLES).all(|k| {
-        let theta = theta_range.0
-            + (theta_range.1 - theta_range.0) * k as f64 / (MERIDIAN_SAMPLES - 1) as f64;
-        let n = loop_plane_normal(base, theta);
-        let p = base.point(0.5 * (s0 + s1), theta);
-        let reach = p.truncate().length();
-        n != DVec3::ZERO
-            && n.z.abs() <= MERIDIAN_REL
-            && (n.x * p.x + n.y * p.y).abs() <= MERIDIAN_REL * reach
-    })
 }
 
 /// Newell's normal of the base loop at θ (arc samples, closed by the
