@@ -1277,16 +1277,16 @@ fn generate_with_a_profile_makes_raup_printable_and_the_written_file_passes() {
 
 #[test]
 fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
-    // Periwinkle's whorls overlap and are not fused (its torus touches the
-    // axis): the shell shellprint made crosses itself, which fails it; the
-    // same triangles read back from a file are a foreign mesh, whose
-    // overlapping parts print as a union.
+    // The torus-wentletrap's whorls overlap and are not fused (a piece of
+    // it folds within a turn): the shell shellprint made crosses itself,
+    // which fails it; the same triangles read back from a file are a
+    // foreign mesh, whose overlapping parts print as a union.
     let dir = tempfile::tempdir().unwrap();
-    let stl = dir.path().join("periwinkle.stl");
+    let stl = dir.path().join("torus-wentletrap.stl");
     let out = generate_to(
         &[
             "--preset",
-            "periwinkle",
+            "torus-wentletrap",
             "--profile",
             "hp-mjf-color",
             "--force",
@@ -1388,6 +1388,17 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
                 "fdm-pla-0.4",
                 "fdm-pla-0.4-mmu",
                 "resin-msla",
+                "sandstone-cjp",
+            ][..],
+        ),
+        // Its torus held off the axis and its closed aperture offset in
+        // the plane: fused.
+        (
+            "periwinkle",
+            &[
+                "fdm-pla-0.4",
+                "fdm-pla-0.4-mmu",
+                "hp-mjf-color",
                 "sandstone-cjp",
             ][..],
         ),

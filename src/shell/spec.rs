@@ -621,7 +621,7 @@ impl ShellSpec {
                 amplitude: t.ridge_amplitude,
                 frequency: t.ridge_frequency,
                 // Ridges that would reach the axis fade out before it.
-                fade_at_axis: t.c < t.a + t.ridge_amplitude,
+                fade_at_axis: t.held_c() < t.a + t.ridge_amplitude,
             })),
             _ => None,
         }
@@ -731,7 +731,18 @@ impl ShellSpec {
             }
             ModelSpec::Torus(t) => Box::new(ModifiedTorus {
                 a: t.a,
-                c: t.c,
+                c: {
+                    let c = t.held_c();
+                    if c != t.c {
+                        notes.push(format!(
+                            "tube held {:.0} % of its radius off the coiling axis (c = {} → {c:.3} with a = {}): where c ≤ a every section reaches the axis and sweeps through itself",
+                            100.0 * TORUS_AXIS_CLEARANCE,
+                            t.c,
+                            t.a,
+                        ));
+                    }
+                    c
+                },
                 n: t.n,
                 h: t.h,
                 power: t.power,
@@ -879,7 +890,23 @@ impl RaupSpec {
     }
 }
 
+/// How far off the coiling axis a torus's tube is held, as a share of its
+/// radius a (see [`TorusSpec::held_c`]).
+pub const TORUS_AXIS_CLEARANCE: f64 = 0.05;
+
 impl TorusSpec {
+    /// The tube's distance from the axis the shell is built with: at least
+    /// (1 + [`TORUS_AXIS_CLEARANCE`])·a. With c ≤ a every section of
+    /// Williams' torus reaches the coiling axis (the periwinkle's c = a
+    /// touches it at v = π), where the sections of successive θ meet: the
+    /// wall sweeps through itself within a turn and no piece of it is a
+    /// valid solid to fuse (periwinkle and torus-wentletrap crossed
+    /// themselves in 13 512 and 12 712 pairs on fdm-pla-0.4). Held 5 %
+    /// off, the periwinkle fuses and prints.
+    pub fn held_c(&self) -> f64 {
+        self.c.max((1.0 + TORUS_AXIS_CLEARANCE) * self.a)
+    }
+
     fn validate(&self) -> Result<()> {
         in_range("model.a", self.a, 1e-6, 1e6)?;
         in_range("model.c", self.c, 0.0, 1e6)?;

@@ -42,10 +42,10 @@ pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
 }
 
 /// Whether the body offsets its inner arc in the aperture's plane (README:
-/// open apertures of more than one whorl).
+/// apertures of more than one whorl).
 pub fn in_plane(solid: &Solid) -> bool {
     let (t0, t1) = solid.body.theta_range();
-    !solid.body.closed() && t1 - t0 > solid.body.outer().whorl_period()
+    t1 - t0 > solid.body.outer().whorl_period()
 }
 
 /// Closed, consistently oriented, one component, Euler characteristic 2.

@@ -360,3 +360,52 @@ fn no_open_aperture_sweeps_back_through_its_own_plane() {
         "{asked:?}"
     );
 }
+
+/// Williams' tori as published (c = a) touch the coiling axis in every
+/// section; the shell is built with its tube held off it, by 5 % of the
+/// tube's radius (`TorusSpec::held_c`), and says so. Measured on the
+/// built surface: in each section the nearest point's distance from the
+/// axis against the tube's radius (half the section's radial extent).
+#[test]
+fn a_torus_tube_is_held_off_the_coiling_axis() {
+    for name in ["periwinkle", "torus-wentletrap"] {
+        let surfaces = shell_preset(name).unwrap().surfaces().unwrap();
+        assert!(
+            surfaces
+                .notes
+                .iter()
+                .any(|n| n.contains("off the coiling axis")),
+            "{name}: {:?}",
+            surfaces.notes
+        );
+        let base = surfaces.base.as_ref();
+        let (t0, t1) = base.theta_range();
+        let (s0, s1) = base.s_range();
+        for k in 1..=40 {
+            let theta = t0 + (t1 - t0) * k as f64 / 40.0;
+            let radial: Vec<f64> = (0..720)
+                .map(|j| {
+                    let p = base.point(s0 + (s1 - s0) * j as f64 / 720.0, theta);
+                    p.x.hypot(p.y)
+                })
+                .collect();
+            let near = radial.iter().copied().fold(f64::INFINITY, f64::min);
+            let far = radial.iter().copied().fold(0.0, f64::max);
+            let tube_radius = 0.5 * (far - near);
+            assert!(
+                near >= 0.049 * tube_radius,
+                "{name} at θ = {theta:.3}: {near:.5} from the axis, tube radius {tube_radius:.5}"
+            );
+        }
+    }
+    // A tube already clear of the axis is left as given.
+    let text =
+        "[model]\nkind = \"torus\"\na = 1.0\nc = 1.5\nn = 4.6\nh = 2.0\ntheta_turns = [0.0, 3.0]\n";
+    let spec = ShellSpec::from_toml_str(text, "torus").unwrap();
+    let surfaces = spec.surfaces().unwrap();
+    assert!(
+        surfaces.notes.iter().all(|n| !n.contains("coiling axis")),
+        "{:?}",
+        surfaces.notes
+    );
+}

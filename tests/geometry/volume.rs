@@ -53,7 +53,7 @@ pub struct Loops<'a> {
     pub sigma: f64,
     pub t: f64,
     pub closed: bool,
-    /// The inner arc is offset within the aperture's plane (README: an open
+    /// The inner arc is offset within the aperture's plane (README: an
     /// aperture of more than one whorl), t from the tangent plane (at most
     /// 2t).
     pub in_plane: bool,

@@ -289,15 +289,13 @@ impl ShellBody {
             sigma: self.sigma,
             thickness_mm: self.thickness_mm,
             closed: self.closed,
-            // Only open apertures of more than one whorl offset in the
-            // plane (their chord corners and columella side folded along
-            // the normal). A shell of one whorl or less (limpets, tusks)
-            // keeps the true offset: its walls tilt far out of the plane.
-            // Closed ones too: in the plane, raup's cap where the cavity
-            // starts measured 0.64 mm (from a 1.6 mm wall) and lyria's
-            // pieces still crossed.
-            in_plane: !self.closed
-                && self.theta_range.1 - self.theta_range.0 > self.outer.whorl_period(),
+            // Only apertures of more than one whorl offset in the plane
+            // (open ones' chord corners and columella side folded along the
+            // normal; a closed tube near the axis did too: the periwinkle's
+            // first inner rows crossed the cap where its cavity starts). A
+            // shell of one whorl or less (limpets, tusks) keeps the true
+            // offset: its walls tilt far out of the plane.
+            in_plane: self.theta_range.1 - self.theta_range.0 > self.outer.whorl_period(),
         }
     }
 
