@@ -5,6 +5,7 @@
 
 use crate::{presets, volume};
 use glam::DVec3;
+use shellprint::mesh::build::Solid;
 use shellprint::mesh::{Sheet, VertexParam};
 use shellprint::shell::surface::Surface;
 use std::collections::HashMap;
@@ -156,6 +157,43 @@ fn trims_are_where_the_arc_offset_meets_the_chord_offset() {
     }
 }
 
+/// The cavity's cap is a fan from the inner loop's centroid unless the
+/// loop is not star-shaped from it (a spike at a corner, nodules): then
+/// from a point it is star-shaped from (`fan::star_centre`). Checked on the
+/// mesh's own fan: every triangle of it turns the same way about the loop's
+/// normal from the mesh's centre, and some would not from the centroid.
+fn assert_fan_centre_moved_for_a_reason(name: &str, solid: &Solid, centre: usize, centroid: DVec3) {
+    let mesh = &solid.mesh;
+    let rim: Vec<(DVec3, DVec3)> = mesh
+        .triangles
+        .iter()
+        .filter_map(|t| {
+            let i = t.iter().position(|&v| v as usize == centre)?;
+            let (a, b) = (t[(i + 1) % 3], t[(i + 2) % 3]);
+            Some((mesh.positions[a as usize], mesh.positions[b as usize]))
+        })
+        .collect();
+    assert!(
+        rim.len() >= 3,
+        "{name}: the cap's fan has {} triangles",
+        rim.len()
+    );
+    let c = mesh.positions[centre];
+    let normal: DVec3 = rim.iter().map(|&(a, b)| (a - c).cross(b - c)).sum();
+    let turns = |from: DVec3| {
+        rim.iter()
+            .map(move |&(a, b)| (a - from).cross(b - from).dot(normal))
+    };
+    assert!(
+        turns(c).all(|t| t > 0.0),
+        "{name}: the cap's fan folds over its loop from {c}"
+    );
+    assert!(
+        turns(centroid).any(|t| t <= 0.0),
+        "{name}: the cap's centre {c} left the centroid {centroid}, from which its loop is star-shaped"
+    );
+}
+
 #[test]
 fn the_body_section_at_each_row_is_the_mesh_loop_there() {
     for (name, _spec, solid) in presets() {
@@ -182,7 +220,19 @@ fn the_body_section_at_each_row_is_the_mesh_loop_there() {
                     Sheet::Inner | Sheet::InnerJoint => sec.inner_arc(v.s).unwrap().0,
                     Sheet::InnerChord => sec.inner_chord(v.s).unwrap().0,
                     Sheet::ApexCap | Sheet::LipCap => solid.body.cap_centre(v.theta, false),
-                    Sheet::InnerCap => solid.body.cap_centre(v.theta, true),
+                    Sheet::InnerCap => {
+                        let centroid = solid.body.cap_centre(v.theta, true);
+                        if (centroid + placement).distance(p) > SAME_POINT_MM {
+                            assert_fan_centre_moved_for_a_reason(
+                                name,
+                                solid,
+                                k,
+                                centroid + placement,
+                            );
+                        }
+                        checked += 1;
+                        continue;
+                    }
                     Sheet::Cut => continue,
                     // A rounded corner's points lie inside the section's
                     // corner, within the rounding's reach of it.
