@@ -1277,21 +1277,22 @@ fn generate_with_a_profile_makes_raup_printable_and_the_written_file_passes() {
 
 #[test]
 fn crossing_triangles_fail_a_generated_shell_and_warn_for_a_file() {
-    // The torus-wentletrap's whorls overlap and are not fused (a piece of
-    // it folds within a turn): the shell shellprint made crosses itself,
-    // which fails it; the same triangles read back from a file are a
-    // foreign mesh, whose overlapping parts print as a union.
+    // The precious wentletrap's whorls overlap and are not fused (its
+    // closed aperture reaches across the axis, so a piece sweeps through
+    // itself): the shell shellprint made crosses itself, which fails it;
+    // the same triangles read back from a file are a foreign mesh, whose
+    // overlapping parts print as a union. A coarse mesh keeps it quick.
     let dir = tempfile::tempdir().unwrap();
-    let stl = dir.path().join("torus-wentletrap.stl");
+    let stl = dir.path().join("precious-wentletrap.stl");
     let out = generate_to(
         &[
             "--preset",
-            "torus-wentletrap",
+            "precious-wentletrap",
             "--profile",
             "hp-mjf-color",
             "--force",
             "--tolerance",
-            "0.05",
+            "0.2",
         ],
         &stl,
     );
@@ -1402,6 +1403,8 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
                 "sandstone-cjp",
             ][..],
         ),
+        // Its ridges standing outward only: fused.
+        ("torus-wentletrap", &ALL[..4]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))

@@ -621,7 +621,7 @@ impl ShellSpec {
                 amplitude: t.ridge_amplitude,
                 frequency: t.ridge_frequency,
                 // Ridges that would reach the axis fade out before it.
-                fade_at_axis: t.held_c() < t.a + t.ridge_amplitude,
+                fade_at_axis: t.held_c() < t.a + 2.0 * t.ridge_amplitude,
             })),
             _ => None,
         }

@@ -126,8 +126,14 @@ impl HeightSource for Nodules {
 /// the tube: above 0.9 over the outer half of the tube, 0 at v = π.
 const RIDGE_FADE_POWER: i32 = 4;
 
-/// The wentletrap's ridges: the tube radius a + A·sin(f·u) of Williams'
-/// variant, as a height A·sin(f·θ) in model units along the normal.
+/// The wentletrap's ridges: Williams' variant makes the tube radius
+/// a + A·sin(f·u); here they stand outward only, as a height
+/// A·(1 + sin(f·θ)) in model units along the normal (the same ridge from
+/// trough to crest, the published tube in the troughs). Signed, the
+/// troughs sank into the wall, which is offset from the tube without
+/// them, and the outer wall crossed the inner (at one crossing the two
+/// points of the same (s, θ) stood 0.47 mm apart for a 1.6 mm wall): the
+/// piece of the fourth turn crossed itself and nothing was fused.
 ///
 /// Where the tube touches its axis (a horn torus, c = a, as both published
 /// tori are) the surface folds into the axis along v = π and its normal
@@ -165,7 +171,7 @@ impl HeightSource for TorusRidges {
     fn height(&self, v: f64, theta: f64) -> HeightJet {
         let (a, f) = (self.amplitude, self.frequency);
         let (sn, cs) = (f * theta).sin_cos();
-        let (r, dr, ddr) = (a * sn, a * f * cs, -a * f * f * sn);
+        let (r, dr, ddr) = (a * (1.0 + sn), a * f * cs, -a * f * f * sn);
         let (g, dg, ddg) = self.fade(v);
         HeightJet {
             h: r * g,
