@@ -732,16 +732,8 @@ impl ShellSpec {
             ModelSpec::Torus(t) => Box::new(ModifiedTorus {
                 a: t.a,
                 c: {
-                    let c = t.held_c();
-                    if c != t.c {
-                        notes.push(format!(
-                            "tube held {:.0} % of its radius off the coiling axis (c = {} → {c:.3} with a = {}): where c ≤ a every section reaches the axis and sweeps through itself",
-                            100.0 * TORUS_AXIS_CLEARANCE,
-                            t.c,
-                            t.a,
-                        ));
-                    }
-                    c
+                    notes.extend(t.held_c_note());
+                    t.held_c()
                 },
                 n: t.n,
                 h: t.h,
@@ -905,6 +897,19 @@ impl TorusSpec {
     /// off, the periwinkle fuses and prints.
     pub fn held_c(&self) -> f64 {
         self.c.max((1.0 + TORUS_AXIS_CLEARANCE) * self.a)
+    }
+
+    /// What holding the tube off the axis changed, if it did.
+    fn held_c_note(&self) -> Option<String> {
+        let c = self.held_c();
+        (c != self.c).then(|| {
+            format!(
+                "tube held {:.0} % of its radius off the coiling axis (c = {} → {c:.3} with a = {}): where c ≤ a every section reaches the axis and sweeps through itself",
+                100.0 * TORUS_AXIS_CLEARANCE,
+                self.c,
+                self.a,
+            )
+        })
     }
 
     fn validate(&self) -> Result<()> {

@@ -135,10 +135,11 @@ const RIDGE_FADE_POWER: i32 = 4;
 /// points of the same (s, θ) stood 0.47 mm apart for a 1.6 mm wall): the
 /// piece of the fourth turn crossed itself and nothing was fused.
 ///
-/// Where the tube touches its axis (a horn torus, c = a, as both published
-/// tori are) the surface folds into the axis along v = π and its normal
-/// flips there: any height that is not 0 at v = π would tear the wall
-/// open. With `fade_at_axis` the ridges fade out towards v = π by
+/// Where the tube comes near its axis (both published tori are horn tori,
+/// c = a; the shell holds them only 5 % of a off it, see
+/// `TorusSpec::held_c`) a ridge at v = π would reach across the axis, where
+/// the sections of successive θ meet. With `fade_at_axis` (the ridge's
+/// crest, 2A, would reach the axis) the ridges fade out towards v = π by
 /// 1 − sin^2m(v/2), which vanishes there to second order.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorusRidges {
