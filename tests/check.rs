@@ -1379,7 +1379,9 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         ("achatina", &ALL[..4]),
         ("oxystele", &ALL[..]),
         ("lyria", &ALL[..4]),
-        ("epitonium", &ALL[..2]),
+        // Epitonium on resin-msla once a cut's caps are pulled in half a
+        // chord tolerance (the boolean left 5 pairs at a quarter).
+        ("epitonium", &ALL[..3]),
         // Once a tilted aperture's inner wall is offset wholly in its
         // plane: tonna fused; natalina solid (it gets no cavity).
         ("tonna", &ALL[..3]),
@@ -1390,19 +1392,14 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
                 "fdm-pla-0.4-mmu",
                 "resin-msla",
                 "sandstone-cjp",
+                // Once a round may try a ball between the first two shapes.
+                "hp-mjf-color",
             ][..],
         ),
         // Its torus held off the axis and its closed aperture offset in
-        // the plane: fused.
-        (
-            "periwinkle",
-            &[
-                "fdm-pla-0.4",
-                "fdm-pla-0.4-mmu",
-                "hp-mjf-color",
-                "sandstone-cjp",
-            ][..],
-        ),
+        // the plane: fused (on resin-msla once a cut's caps are pulled in
+        // half a chord tolerance).
+        ("periwinkle", &ALL[..]),
         // Its ridges standing outward only: fused.
         ("torus-wentletrap", &ALL[..4]),
     ]

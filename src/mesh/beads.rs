@@ -42,8 +42,11 @@ pub struct BeadShape {
 /// mm² down to 0.02, and the sixth ball of the first shape left 0.09);
 /// where that does not either, a small one set shallow fills the last
 /// notch (oxystele on fdm-pla-0.4: 0.02 mm², 0.18 mm thin, after three
-/// rounds of the first).
-pub const BEAD_SHAPES: [BeadShape; 3] = [
+/// rounds of the first); where none of those does, one between the first
+/// two covers a last spot whose ball of the first shape left a new notch
+/// beside it and whose larger one a wider rim (natalina on hp-mjf-color:
+/// 0.017 mm², 0.30 mm thin, after three rounds; 0 after one such ball).
+pub const BEAD_SHAPES: [BeadShape; 4] = [
     BeadShape {
         radius_walls: 1.0,
         depth_walls: 0.75,
@@ -55,6 +58,10 @@ pub const BEAD_SHAPES: [BeadShape; 3] = [
     BeadShape {
         radius_walls: 0.6,
         depth_walls: 0.4,
+    },
+    BeadShape {
+        radius_walls: 1.25,
+        depth_walls: 1.0,
     },
 ];
 /// At most this many balls per solid: more thin spots than that are walls

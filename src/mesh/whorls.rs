@@ -342,11 +342,22 @@ fn turns_at_heights(body: &ShellBody, rows: &Rows, z: (f64, f64)) -> Option<(f64
         })
 }
 
-/// How far a cut's caps are pulled inside the wall: the union's surface
-/// dips by half this across the cut's strip, so a quarter of the chord
-/// tolerance (and well within the wall).
+/// How far a cut's caps are pulled inside the wall, in chord tolerances.
+/// The union's surface dips by half this across the cut's strip, so it
+/// stays within the tolerance; and the two pieces' walls cross at the
+/// angle of this over the strip's width (a row apart), so the larger it
+/// is, the better the boolean resolves that crossing. Measured at a
+/// quarter tolerance, the walls crossed at about 0.5° (0.0025 mm over a
+/// 0.3 mm strip) and the union kept crossing pairs along the inner wall
+/// at the cuts, at every phase and collapse length tried (periwinkle on
+/// resin-msla 5–45 pairs, epitonium 5–102 on resin-msla and 10–45 on
+/// hp-mjf-color); at half a tolerance, none on any of them.
+const CUT_SHIFT_OF_TOLERANCE: f64 = 0.5;
+
+/// How far a cut's caps are pulled inside the wall:
+/// [`CUT_SHIFT_OF_TOLERANCE`], and well within the wall.
 fn cut_shift_mm(chord_tol_mm: f64, thickness_mm: f64) -> f64 {
-    (0.25 * chord_tol_mm).min(0.05 * thickness_mm)
+    (CUT_SHIFT_OF_TOLERANCE * chord_tol_mm).min(0.05 * thickness_mm)
 }
 
 /// The rows a shell is cut at for fusion: about every half whorl (shifted
