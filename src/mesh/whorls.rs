@@ -349,9 +349,11 @@ fn turns_at_heights(body: &ShellBody, rows: &Rows, z: (f64, f64)) -> Option<(f64
 /// is, the better the boolean resolves that crossing. Measured at a
 /// quarter tolerance, the walls crossed at about 0.5° (0.0025 mm over a
 /// 0.3 mm strip) and the union kept crossing pairs along the inner wall
-/// at the cuts, at every phase and collapse length tried (periwinkle on
-/// resin-msla 5–45 pairs, epitonium 5–102 on resin-msla and 10–45 on
-/// hp-mjf-color); at half a tolerance, none on any of them.
+/// at the cuts, at every phase tried and collapsing edges up to three
+/// times [`MERGE_REL`] (periwinkle on resin-msla 5–45 pairs, epitonium
+/// 5–65 on resin-msla and 10–45 on hp-mjf-color; ten times cleared the
+/// periwinkle but left epitonium 78 and 102); at half a tolerance, none on
+/// any of them, at the first union.
 const CUT_SHIFT_OF_TOLERANCE: f64 = 0.5;
 
 /// How far a cut's caps are pulled inside the wall:
