@@ -729,18 +729,18 @@ impl ShellSpec {
                     curve,
                 })
             }
-            ModelSpec::Torus(t) => Box::new(ModifiedTorus {
-                a: t.a,
-                c: {
-                    notes.extend(t.held_c_note());
-                    t.held_c()
-                },
-                n: t.n,
-                h: t.h,
-                power: t.power,
-                handedness: hand,
-                theta_range: turns(t.theta_turns),
-            }),
+            ModelSpec::Torus(t) => {
+                notes.extend(t.held_c_note());
+                Box::new(ModifiedTorus {
+                    a: t.a,
+                    c: t.held_c(),
+                    n: t.n,
+                    h: t.h,
+                    power: t.power,
+                    handedness: hand,
+                    theta_range: turns(t.theta_turns),
+                })
+            }
         };
         Ok((surface, notes))
     }

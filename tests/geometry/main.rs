@@ -42,10 +42,10 @@ pub fn presets() -> &'static [(&'static str, ShellSpec, Solid)] {
 }
 
 /// Whether the body offsets its inner arc in the aperture's plane (README:
-/// apertures of more than one whorl).
+/// apertures of more than one whorl): the body's own choice, which the
+/// tests' independent offsets follow.
 pub fn in_plane(solid: &Solid) -> bool {
-    let (t0, t1) = solid.body.theta_range();
-    t1 - t0 > solid.body.outer().whorl_period()
+    solid.body.walls().in_plane
 }
 
 /// Closed, consistently oriented, one component, Euler characteristic 2.

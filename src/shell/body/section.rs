@@ -66,7 +66,7 @@ impl<'a> Walls<'a> {
         self.inner_offset_in(s, theta, plane_normal)
     }
 
-    /// The inward offset of the base at (s, θ). Unless `in_plane` (an open
+    /// The inward offset of the base at (s, θ). Unless `in_plane` (an
     /// aperture of more than one whorl), along the base's normal by the
     /// wall thickness. Otherwise as a section of the aperture's plane (unit
     /// normal `plane_normal`) sees it: along the in-plane part of the
