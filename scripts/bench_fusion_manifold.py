@@ -56,6 +56,8 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     a = ap.parse_args()
     parts = load(a.dir)
+    if not parts:
+        raise SystemExit(f"{a.dir}: no piece-*.ply (the shell was not fused: see generate's summary)")
     tris = sum(n for _, n, _ in parts)
     print(f"{len(parts)} pieces, {tris} triangles in")
     # A Manifold caches its boolean result, so each run builds fresh operands.
