@@ -63,6 +63,12 @@ pub mod exit {
     pub const RUNTIME: u8 = 3;
 }
 
+// Large meshes are built and dropped many times over (each union of the
+// fusion, each check): mimalloc reuses their pages where the system
+// allocator returns them and faults them in again.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     out::ignore_file_size_signal();
     let cli = match Cli::try_parse() {
