@@ -198,12 +198,16 @@ pub fn check_and_fix(
     let mut notes = Vec::new();
     let mut report = check::check_solid(&solid, profile, &opts(&spec))?;
     let no_wall_mm = NO_WALL_CHORDS * solid.chord_tol_mm;
+    let original = spec.wall.thickness_mm;
+    // The thinner walls the fix rebuilt from, thinnest first: balls may
+    // mend one of them where the thickest is left thin at its tips or its
+    // thicker wall makes its whorls cross.
+    let mut thinner: Vec<(ShellSpec, Solid, Report)> = Vec::new();
     if !report.pass
         && policy.fix
         && !report.thickness.ok()
         && unmendable(&report, no_wall_mm).is_none()
     {
-        let original = spec.wall.thickness_mm;
         let cap = original.max(FIX_MAX_WALLS * profile.min_wall_mm);
         for _ in 0..FIX_ROUNDS {
             if report.thickness.ok() || spec.wall.thickness_mm >= cap {
@@ -211,28 +215,58 @@ pub fn check_and_fix(
             }
             // Up to the next micrometre, so float noise does not add one.
             let next = thicker_wall(&spec, profile, &report).min(cap);
-            spec.wall.thickness_mm = ((next * 1000.0 - 1e-6).ceil()) / 1000.0;
-            spec.validate()?;
-            solid = build(&spec)?;
-            report = check::check_solid(&solid, profile, &opts(&spec))?;
+            let mut thicker = spec.clone();
+            thicker.wall.thickness_mm = ((next * 1000.0 - 1e-6).ceil()) / 1000.0;
+            thicker.validate()?;
+            let rebuilt = build(&thicker)?;
+            let rebuilt_report = check::check_solid(&rebuilt, profile, &opts(&thicker))?;
+            thinner.push((
+                std::mem::replace(&mut spec, thicker),
+                std::mem::replace(&mut solid, rebuilt),
+                std::mem::replace(&mut report, rebuilt_report),
+            ));
         }
-        if spec.wall.thickness_mm > original {
-            notes.push(format!(
+    }
+    if policy.fix && policy.blunt_tips {
+        let thickest_wall = spec.wall.thickness_mm;
+        let mut mended = mend_thin_tips(&solid, &report, profile, &opts(&spec))?;
+        // The thickest wall tried first, as the fix leaves it; then each
+        // thinner one, thickest first, until balls make one pass.
+        if !mended.as_ref().map_or(report.pass, |m| m.report.pass) {
+            for (thin_spec, thin_solid, thin_report) in thinner.into_iter().rev() {
+                let Some(m) =
+                    mend_thin_tips(&thin_solid, &thin_report, profile, &opts(&thin_spec))?
+                else {
+                    continue;
+                };
+                if m.report.pass {
+                    notes.push(format!(
+                        "--fix: at {thickest_wall:.3} mm the shell was still thin where balls did not mend it; at {:.3} mm they did",
+                        thin_spec.wall.thickness_mm
+                    ));
+                    spec = thin_spec;
+                    mended = Some(m);
+                    break;
+                }
+            }
+        }
+        if let Some(mended) = mended {
+            notes.push(mended.note);
+            solid = mended.solid;
+            report = mended.report;
+        }
+    }
+    if spec.wall.thickness_mm > original {
+        notes.insert(
+            0,
+            format!(
                 "--fix: wall thickened from {original} mm to {:.3} mm (+{:.3} mm) for {} (min wall {} mm)",
                 spec.wall.thickness_mm,
                 spec.wall.thickness_mm - original,
                 profile.name,
                 profile.min_wall_mm
-            ));
-        }
-    }
-    if policy.fix
-        && policy.blunt_tips
-        && let Some(mended) = mend_thin_tips(&solid, &report, profile, &opts(&spec))?
-    {
-        notes.push(mended.note);
-        solid = mended.solid;
-        report = mended.report;
+            ),
+        );
     }
     let verdict = if report.pass {
         Verdict::Pass

@@ -1400,8 +1400,10 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         // the plane: fused (on resin-msla once a cut's caps are pulled in
         // half a chord tolerance).
         ("periwinkle", &ALL[..]),
-        // Its ridges standing outward only: fused.
-        ("torus-wentletrap", &ALL[..4]),
+        // Its ridges standing outward only: fused (on sandstone-cjp at the
+        // thinner of the walls the fix tried, whose tips balls mend: at
+        // twice the minimum its whorls cross).
+        ("torus-wentletrap", &ALL[..]),
     ]
     .into_iter()
     .flat_map(|(preset, profiles)| profiles.iter().map(move |p| (preset, *p)))
