@@ -181,6 +181,60 @@ fn exact_normals_are_used_when_given() {
     assert!((t0 - 3.0).abs() < 0.05, "vertex 0 read {t0}");
 }
 
+/// A 3 mm wall's flat end meeting its outer face at a right angle, the end
+/// chamfered 0.3 mm down over its inner half (a prism over the convex
+/// pentagon below, 10 mm tall). At the edge vertex v = (3, 0, 5) the exact
+/// normal given is the outer face's, tilted 2° towards the end: its ray
+/// runs just under the end face and leaves through the chamfer at x ≈ 1.18
+/// (1.82 mm), although the end is a 3 mm wall. The end's own face lies 88°
+/// off that normal: v is on a sharp edge, and is measured along its
+/// area-weighted normal (15° towards the end: the outer face's triangles
+/// are 55 mm² against the end's 15), whose ray passes under the chamfer to
+/// the far face, 3 / cos 15° = 3.11 mm.
+#[test]
+fn an_exact_normal_along_a_sharp_edges_face_is_not_used() {
+    let pentagon = [
+        DVec3::new(0.0, -5.5, 0.0),
+        DVec3::new(3.0, -5.5, 0.0),
+        DVec3::new(3.0, 0.0, 0.0),
+        DVec3::new(1.5, 0.0, 0.0),
+        DVec3::new(0.0, -0.3, 0.0),
+    ];
+    let up = DVec3::new(0.0, 0.0, 10.0);
+    // Bottom ring 0..5, top ring 5..10, v = 10.
+    let mut positions: Vec<DVec3> = pentagon.to_vec();
+    positions.extend(pentagon.iter().map(|&p| p + up));
+    positions.push(DVec3::new(3.0, 0.0, 5.0));
+    let (b, t, v) = (|i: u32| i, |i: u32| i + 5, 10u32);
+    let mut triangles = vec![];
+    for i in 1..4 {
+        triangles.push([b(0), b(i + 1), b(i)]);
+        triangles.push([t(0), t(i), t(i + 1)]);
+    }
+    for (i, j) in [(0, 1), (3, 4), (4, 0)] {
+        triangles.push([b(i), b(j), t(j)]);
+        triangles.push([b(i), t(j), t(i)]);
+    }
+    // The outer face (edge 1–2) and the end (edge 2–3), fanned from v on
+    // the vertical edge at corner 2.
+    triangles.extend([[v, t(2), t(1)], [v, t(1), b(1)], [v, b(1), b(2)]]);
+    triangles.extend([[v, b(2), b(3)], [v, b(3), t(3)], [v, t(3), t(2)]]);
+    let mesh = Mesh::new(positions, triangles);
+    let tilt = 2f64.to_radians();
+    let mut normals = vec![DVec3::ZERO; mesh.positions.len()];
+    normals[v as usize] = DVec3::new(tilt.cos(), tilt.sin(), 0.0);
+    let opts = CheckOptions::new("edge");
+    let r = check::check_mesh(&mesh, Some(&normals), &load("sandstone-cjp"), &opts).unwrap();
+    assert!(r.watertight.ok, "{:?}", r.watertight.findings);
+    assert!((r.mesh.volume_mm3 - (3.0 * 5.5 - 0.5 * 1.5 * 0.3) * 10.0).abs() < 1e-9);
+    let read = r.detail.thickness[v as usize];
+    let along_mesh_normal = 3.0 / (15.0f64 / 55.0).atan().cos();
+    assert!(
+        (read - along_mesh_normal).abs() < 1e-6,
+        "v read {read}, not {along_mesh_normal}"
+    );
+}
+
 fn polygonal_cone_lateral_area(r: f64, h: f64, n: u32) -> f64 {
     let half = std::f64::consts::PI / n as f64;
     let chord = 2.0 * r * half.sin();
@@ -1376,7 +1430,10 @@ fn the_presets_that_print_pass_the_check_of_their_written_file() {
         // turritella on sandstone-cjp once a round may try larger and
         // smaller balls, for six rounds.
         ("ancilla", &ALL[..]),
-        ("achatina", &ALL[..4]),
+        // Achatina on sandstone-cjp once a vertex on a sharp edge is
+        // measured along its mesh normal (its exact one grazed the lip's
+        // flat end).
+        ("achatina", &ALL[..]),
         ("oxystele", &ALL[..]),
         ("lyria", &ALL[..4]),
         // Epitonium on resin-msla once a cut's caps are pulled in half a

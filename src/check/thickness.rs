@@ -138,6 +138,13 @@ pub fn is_thin(t_mm: f64, min_wall_mm: f64) -> bool {
 /// surfaces, and its ray ran along the other: oliva's suture on
 /// hp-mjf-color read 0.23 mm there, 1.09 mm along the mesh's normal).
 const EXACT_NORMAL_MIN_COS: f64 = 0.866;
+/// Nor where one of the vertex's own faces lies more than 60° off it: the
+/// vertex is on a sharp edge, and the exact normal's ray runs along that
+/// face, grazing it (achatina on sandstone-cjp, where the lip's flat end
+/// meets the outer wall at 90°: 0.21 mm along the outer wall's normal,
+/// though the end is a 3.04 mm wall; its area-weighted normal lay only 27°
+/// off, the faces of the outer wall being the larger).
+const EXACT_FACE_MIN_COS: f64 = 0.5;
 
 /// Thickness marker of a vertex inside another part of the solid.
 pub const BURIED: f64 = f64::NEG_INFINITY;
@@ -183,7 +190,13 @@ pub fn measure(
                 Some(e) if e.length_squared() > 0.25 => Some(e.normalize()),
                 _ => None,
             }
-            .filter(|e| e.dot(mesh_normals[v]) >= EXACT_NORMAL_MIN_COS)
+            .filter(|e| {
+                e.dot(mesh_normals[v]) >= EXACT_NORMAL_MIN_COS
+                    && faces.iter().all(|&t| {
+                        let [a, b, c] = mesh.triangle(t as usize);
+                        (b - a).cross(c - a).normalize_or_zero().dot(*e) >= EXACT_FACE_MIN_COS
+                    })
+            })
             .unwrap_or(mesh_normals[v]);
             if n == DVec3::ZERO {
                 return (f64::NAN, f64::NAN);
