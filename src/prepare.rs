@@ -241,7 +241,7 @@ pub fn check_and_fix(
                 };
                 if m.report.pass {
                     notes.push(format!(
-                        "--fix: at {thickest_wall:.3} mm the shell was still thin where balls did not mend it; at {:.3} mm they did",
+                        "--fix: at {thickest_wall:.3} mm balls did not make the shell pass (thin, or its whorls crossing); at {:.3} mm they did",
                         thin_spec.wall.thickness_mm
                     ));
                     spec = thin_spec;

@@ -179,6 +179,11 @@ pub fn measure(
     // minimum wall along the outward normal.
     let gap_range = min_wall_mm;
     let micro_gap = MICRO_GAP_OF_WALL * min_wall_mm;
+    // Twice a face's area times its outward normal.
+    let face_cross = |t: u32| {
+        let [a, b, c] = mesh.triangle(t as usize);
+        (b - a).cross(c - a)
+    };
     let (per_vertex, gaps): (Vec<f64>, Vec<f64>) = (0..mesh.positions.len())
         .into_par_iter()
         .map(|v| {
@@ -192,10 +197,9 @@ pub fn measure(
             }
             .filter(|e| {
                 e.dot(mesh_normals[v]) >= EXACT_NORMAL_MIN_COS
-                    && faces.iter().all(|&t| {
-                        let [a, b, c] = mesh.triangle(t as usize);
-                        (b - a).cross(c - a).normalize_or_zero().dot(*e) >= EXACT_FACE_MIN_COS
-                    })
+                    && faces
+                        .iter()
+                        .all(|&t| face_cross(t).normalize_or_zero().dot(*e) >= EXACT_FACE_MIN_COS)
             })
             .unwrap_or(mesh_normals[v]);
             if n == DVec3::ZERO {
@@ -203,10 +207,7 @@ pub fn measure(
             }
             let p = mesh.positions[v];
             let skip = |t: u32| faces.contains(&t);
-            let facing = |t: u32, dir: DVec3| {
-                let [a, b, c] = mesh.triangle(t as usize);
-                (b - a).cross(c - a).dot(dir)
-            };
+            let facing = |t: u32, dir: DVec3| face_cross(t).dot(dir);
             // Outward: the air gap to another part facing this one, and (with
             // overlapping parts) whether this vertex is buried in another
             // part: its outward ray first leaves material. Buried vertices
